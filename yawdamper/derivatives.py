@@ -1,0 +1,161 @@
+"""Lateral-directional derivatives: axes, dimensions and primes.
+
+Conventions are those of CR-2144 Appendix A (Heffley & Jewell 1972) and McRuer,
+Ashkenas & Graham (1973), ch. 4:
+
+* unprimed dimensional derivatives are per unit mass or inertia,
+  ``Y_v = q S CY_beta / (m V)``, ``L_beta = q S b Cl_beta / Ix``,
+  ``L_p = q S b (b / 2V) Cl_p / Ix``, ``Y*_dr = q S CY_dr / (m V)``;
+* primed derivatives absorb the product of inertia,
+  ``L'_x = (L_x + (Ixz/Ix) N_x) / (1 - Ixz^2/(Ix Iz))`` and
+  ``N'_x = (N_x + (Ixz/Iz) L_x) / (1 - Ixz^2/(Ix Iz))``;
+* stability-to-body rotation by the trim angle of attack ``alpha`` about y:
+  moments and rates transform as vectors, so
+  ``Cl_b = Cl_s cos(a) - Cn_s sin(a)``, ``Cn_b = Cn_s cos(a) + Cl_s sin(a)`` and, for
+  the rate derivatives, ``D_b = R D_s R^T`` with ``R = [[c, -s], [s, c]]``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .plant import LateralCoefficients, MassProperties, Plant
+
+
+def rotate_lateral(coef: LateralCoefficients, alpha: float, to: str = "body") -> LateralCoefficients:
+    """Rotate lateral coefficients between stability and body axes.
+
+    Parameters
+    ----------
+    coef : LateralCoefficients
+        Coefficients in ``coef.axes``.
+    alpha : float
+        Angle of attack of the body x axis relative to the stability x axis [rad].
+    to : {"body", "stability"}
+        Target axes.
+
+    Returns
+    -------
+    LateralCoefficients
+        The coefficients in the target axes (unchanged if already there).
+    """
+    if coef.axes == to:
+        return coef
+    a = alpha if to == "body" else -alpha
+    c, s = math.cos(a), math.sin(a)
+    R = np.array([[c, -s], [s, c]])  # (l, n)_target = R (l, n)_source
+    # rates: (p, r)_source = R^T (p, r)_target
+    beta = R @ [coef.Cl_beta, coef.Cn_beta]
+    da = R @ [coef.Cl_da, coef.Cn_da]
+    dr = R @ [coef.Cl_dr, coef.Cn_dr]
+    D = np.array([[coef.Cl_p, coef.Cl_r], [coef.Cn_p, coef.Cn_r]])
+    Db = R @ D @ R.T
+    Yrate = np.array([coef.CY_p, coef.CY_r]) @ R.T
+    return replace(coef, Cl_beta=beta[0], Cn_beta=beta[1], Cl_da=da[0], Cn_da=da[1],
+                   Cl_dr=dr[0], Cn_dr=dr[1], Cl_p=Db[0, 0], Cl_r=Db[0, 1], Cn_p=Db[1, 0],
+                   Cn_r=Db[1, 1], CY_p=Yrate[0], CY_r=Yrate[1], axes=to)
+
+
+def stability_axis_inertia(mass: MassProperties, alpha: float) -> MassProperties:
+    """Rotate body-axis inertias into stability axes (rotation by ``alpha`` about y).
+
+    ``Ix_s = Ix c^2 + Iz s^2 - 2 Ixz s c``, ``Iz_s = Ix s^2 + Iz c^2 + 2 Ixz s c``,
+    ``Ixz_s = (Ix - Iz) s c + Ixz (c^2 - s^2)`` (CR-2144 data file, section 1).
+    """
+    c, s = math.cos(alpha), math.sin(alpha)
+    Ix = mass.Ix * c * c + mass.Iz * s * s - 2 * mass.Ixz * s * c
+    Iz = mass.Ix * s * s + mass.Iz * c * c + 2 * mass.Ixz * s * c
+    Ixz = (mass.Ix - mass.Iz) * s * c + mass.Ixz * (c * c - s * s)
+    return replace(mass, Ix=Ix, Iz=Iz, Ixz=Ixz)
+
+
+@dataclass(frozen=True, slots=True)
+class LateralDerivatives:
+    """Dimensional lateral derivatives in one set of axes.
+
+    Attributes follow McRuer's names: ``Yv`` [1/s]; ``Yp``, ``Yr``, ``Yda``, ``Ydr``
+    are starred (divided by V) [1/s or 1/(s rad)]; ``L*``, ``N*`` per inertia
+    [1/s^2 per rad, or 1/s].  ``primed`` tells whether the Ixz coupling is absorbed.
+    """
+
+    Yv: float
+    Yp: float
+    Yr: float
+    Yda: float
+    Ydr: float
+    Lb: float
+    Lp: float
+    Lr: float
+    Lda: float
+    Ldr: float
+    Nb: float
+    Np: float
+    Nr: float
+    Nda: float
+    Ndr: float
+    axes: str
+    primed: bool
+
+    def as_dict(self) -> dict[str, float]:
+        """Return the derivatives as a name -> value mapping."""
+        return {k: getattr(self, k) for k in ("Yv", "Yp", "Yr", "Yda", "Ydr", "Lb", "Lp", "Lr", "Lda",
+                                              "Ldr", "Nb", "Np", "Nr", "Nda", "Ndr")}
+
+
+def dimensional_lateral(plant: Plant, axes: str = "body", primed: bool = False) -> LateralDerivatives:
+    """Dimensional lateral derivatives of ``plant`` (CR-2144 Appendix A).
+
+    Parameters
+    ----------
+    plant : Plant
+    axes : {"body", "stability"}
+        Axes of the result; the inertias are rotated to match.
+    primed : bool
+        Return primed derivatives (McRuer et al. 1973, eq. 4-60).
+
+    Returns
+    -------
+    LateralDerivatives
+    """
+    fc, g = plant.flight, plant.geometry
+    coef = rotate_lateral(plant.lateral, fc.alpha, to=axes)
+    inert = plant.mass if axes == "body" else stability_axis_inertia(plant.mass, fc.alpha)
+    q, S, b, V, m = fc.dynamic_pressure, g.S, g.b, fc.airspeed, plant.mass.mass
+    k = b / (2 * V)
+    Y = q * S / (m * V)
+    Lx = q * S * b / inert.Ix
+    Nz = q * S * b / inert.Iz
+    d = LateralDerivatives(
+        Yv=Y * coef.CY_beta, Yp=Y * k * coef.CY_p, Yr=Y * k * coef.CY_r,
+        Yda=Y * coef.CY_da, Ydr=Y * coef.CY_dr,
+        Lb=Lx * coef.Cl_beta, Lp=Lx * k * coef.Cl_p, Lr=Lx * k * coef.Cl_r,
+        Lda=Lx * coef.Cl_da, Ldr=Lx * coef.Cl_dr,
+        Nb=Nz * coef.Cn_beta, Np=Nz * k * coef.Cn_p, Nr=Nz * k * coef.Cn_r,
+        Nda=Nz * coef.Cn_da, Ndr=Nz * coef.Cn_dr,
+        axes=axes, primed=False)
+    return prime(d, inert) if primed else d
+
+
+def prime(d: LateralDerivatives, inertia: MassProperties) -> LateralDerivatives:
+    """Absorb the product of inertia into L and N (McRuer et al. 1973, eq. 4-60).
+
+    Parameters
+    ----------
+    d : LateralDerivatives
+        Unprimed derivatives.
+    inertia : MassProperties
+        Inertias in the same axes as ``d``.
+    """
+    if d.primed:
+        return d
+    Ix, Iz, Ixz = inertia.Ix, inertia.Iz, inertia.Ixz
+    den = 1.0 - Ixz**2 / (Ix * Iz)
+    out = {}
+    for s in ("b", "p", "r", "da", "dr"):
+        L, N = getattr(d, "L" + s), getattr(d, "N" + s)
+        out["L" + s] = (L + Ixz / Ix * N) / den
+        out["N" + s] = (N + Ixz / Iz * L) / den
+    return replace(d, primed=True, **out)
