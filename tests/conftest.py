@@ -1,0 +1,49 @@
+"""Shared fixtures: the shipped 747 plant and the variants the paper and the notes use."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+import pytest
+
+matplotlib.use("Agg")
+
+import yawdamper as yd  # noqa: E402
+from yawdamper.units import ft  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+PLANT_FILE = ROOT / "plants" / "b747-100-fc2.toml"
+
+
+@pytest.fixture(scope="session")
+def plant() -> yd.Plant:
+    """The shipped plant: FC2, -3 deg glide path, inboard main pair 3/4 full, dihedral 2.2 deg."""
+    return yd.load_plant(PLANT_FILE)
+
+
+@pytest.fixture(scope="session")
+def plant_level(plant) -> yd.Plant:
+    """CR-2144 FC2 as published: level flight, theta0 = alpha0 = 5.7 deg."""
+    return yd.with_flight_path(plant, 0.0)
+
+
+def notes_case(plant_level: yd.Plant, length_ft: float, depth_ft: float) -> yd.Plant:
+    """The notes' re-computation case (notes-on-abzug-1996.md section 3).
+
+    theta0 = alpha0 = 5.7 deg, one inboard pair of the given length along the 37-deg axis
+    and fuel depth at 3/4 full, l0 = -5 ft, zeta 0.5, eq. 14.  The box width is made
+    large enough for the capacity (width plays no part in the dynamics).
+    """
+    dy = length_ft * math.cos(math.radians(37.0))
+    return yd.with_tank(plant_level, "inboard_main", outboard_station=(10.5 + dy) * ft,
+                        height=depth_ft / 0.75 * ft, width=100.0)
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
