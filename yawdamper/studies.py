@@ -1,0 +1,124 @@
+"""Studies that reproduce the paper's linear results and show their sensitivity.
+
+:func:`real_root_study` puts the published (``abzug1996``) and the consistent
+formulation side by side for the paper-reproduction case (inboard main tanks three
+quarters full, dihedral 2.2 deg) over a grid of tank depths and lengths, because the
+paper's tank data are not public (notes section 6): results must be shown with their
+sensitivity, not tuned to one number.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .lateral import lateral_model
+from .plant import Plant, with_tank
+from .slosh import slosh_elements
+
+
+@dataclass(frozen=True, slots=True)
+class RealRootRow:
+    """One case of :func:`real_root_study` (lengths and depths in m, roots in 1/s)."""
+
+    length: float
+    depth: float
+    omega: float
+    mass_ratio: float
+    fixed: bool
+    published_largest: float
+    published_spiral: float
+    published_heading_driven: bool
+    consistent_spiral: float
+    airframe_spiral: float
+
+
+@dataclass(frozen=True, slots=True)
+class RealRootStudy:
+    """Rows of :func:`real_root_study` plus the case description."""
+
+    rows: tuple[RealRootRow, ...]
+    tank: str
+    theta0: float
+    dihedral: float
+    fill: float
+
+    def format(self) -> str:
+        """Plain-text table (feet and 1/s)."""
+        ft = 0.3048
+        head = (f"{'length ft':>9} {'depth ft':>8} {'omega':>6} {'mf/m':>5} {'fixed':>5} "
+                f"{'abzug1996 max':>13} {'(spiral)':>9} {'consistent spiral':>17}")
+        lines = [f"tank {self.tank}, fill {self.fill:.2f}, dihedral {math.degrees(self.dihedral):.2f} deg, "
+                 f"theta0 {math.degrees(self.theta0):.2f} deg; airframe spiral "
+                 f"{self.rows[0].airframe_spiral:+.4f} 1/s" if self.rows else "", head, "-" * len(head)]
+        for r in self.rows:
+            tag = "*" if r.published_heading_driven else " "
+            lines.append(f"{r.length / ft:9.1f} {r.depth / ft:8.2f} {r.omega:6.3f} {r.mass_ratio:5.3f} "
+                         f"{'yes' if r.fixed else 'no':>5} {r.published_largest:+12.4f}{tag} "
+                         f"{r.published_spiral:+9.4f} {r.consistent_spiral:+17.4f}")
+        lines.append("* the largest published root is the heading pole driven off the origin by B(7,4)")
+        return "\n".join(lines)
+
+
+def _real(ev: np.ndarray) -> np.ndarray:
+    return np.sort(ev[np.abs(ev.imag) < 1e-9].real)
+
+
+def real_root_study(plant: Plant, tank: str = "inboard_main", depths: tuple[float, ...] = (),
+                    lengths: tuple[float, ...] = ()) -> RealRootStudy:
+    """Largest real roots of the published and consistent models over tank depth and length.
+
+    Parameters
+    ----------
+    plant : Plant
+        The paper-reproduction plant.
+    tank : str
+        Tank whose geometry is varied (its inboard station is kept; the outboard station
+        moves to give the length; the height is set so that ``fill * height = depth``).
+    depths, lengths : tuple of float
+        Fuel depths and tank lengths along the axis [m]; empty means the tank's own.
+
+    Returns
+    -------
+    RealRootStudy
+        For each (length, depth): the published model's largest real root and spiral
+        root, whether the largest is the heading pole (it is when B(7,4) = 0 returns it
+        to the origin), and the consistent model's spiral root.  The fixity flag is
+        reported, but the linear models are evaluated regardless of it (as the paper
+        and the notes do).
+    """
+    t0 = plant.tank(tank)
+    depths = depths or (t0.depth,)
+    lengths = lengths or (t0.length,)
+    af = _real(np.linalg.eigvals(lateral_model(
+        with_tank(plant, tank, fill=0.0)).A))
+    af_spiral = float(af[np.argsort(np.abs(af))[1]])
+    rows = []
+    for a in lengths:
+        dy = a * math.cos(t0.sweep) * math.cos(t0.dihedral)
+        for d in depths:
+            p = with_tank(plant, tank, outboard_station=t0.inboard_station + dy, height=d / t0.fill,
+                          width=max(t0.width, 1.01 * t0.capacity / (a * d / t0.fill)))
+            els = tuple(e for e in slosh_elements(p, include_fixed=True) if e.tank == tank)
+            pub = lateral_model(p, "abzug1996", elements=els)
+            ev = _real(np.linalg.eigvals(pub.A))
+            # is the largest root the heading pole?  Remove B(7,4) and see whether one returns to 0
+            from .lateral import abzug1996_matrices
+            A, B, C = abzug1996_matrices(p, els)
+            B0 = B.copy()
+            for k in range(len(els)):
+                B0[6 + 2 * k, 3] = 0.0
+            ev0 = _real(np.linalg.eigvals(np.linalg.solve(A, B0)))
+            heading = bool(np.min(np.abs(ev0)) < 1e-9 and ev[-1] > 1e-9)
+            pub_spiral = float(ev[-2]) if heading else float(ev[-1])
+            cons = _real(np.linalg.eigvals(lateral_model(p, "consistent", elements=els).A))
+            nz = cons[np.abs(cons) > 1e-10]
+            cons_spiral = float(nz[np.argmin(np.abs(nz))]) if nz.size else 0.0
+            rows.append(RealRootRow(length=a, depth=d, omega=els[0].omega,
+                                    mass_ratio=sum(e.mass for e in els) / plant.mass.mass,
+                                    fixed=any(e.fixed for e in els), published_largest=float(ev[-1]),
+                                    published_spiral=pub_spiral, published_heading_driven=heading,
+                                    consistent_spiral=cons_spiral, airframe_spiral=af_spiral))
+    return RealRootStudy(tuple(rows), tank, plant.flight.theta0, t0.dihedral, t0.fill)
