@@ -122,3 +122,76 @@ def real_root_study(plant: Plant, tank: str = "inboard_main", depths: tuple[floa
                                     published_spiral=pub_spiral, published_heading_driven=heading,
                                     consistent_spiral=cons_spiral, airframe_spiral=af_spiral))
     return RealRootStudy(tuple(rows), tank, plant.flight.theta0, t0.dihedral, t0.fill)
+
+
+@dataclass(frozen=True, slots=True)
+class SteadyShiftMap:
+    """Steady fuel shift ``omega^2 e / g`` over dihedral x tank attitude (Abzug 1996 Fig. 3).
+
+    Attributes
+    ----------
+    dihedral : ndarray (n,)
+        Wing dihedral [rad].
+    attitude : ndarray (m,)
+        Tank pitch attitude, airplane attitude plus incidence [rad].
+    ratio : ndarray (m, n)
+        ``omega^2 e / g`` of the right-wing tank (eq. 16, exact trigonometry).
+    limit : float
+        Linear range expressed the same way, ``omega^2 travel / g`` (the fixity boundary).
+    operating_point : tuple of float
+        (dihedral, attitude) of the plant.
+    """
+
+    dihedral: np.ndarray
+    attitude: np.ndarray
+    ratio: np.ndarray
+    limit: float
+    operating_point: tuple[float, float]
+    tank: str
+
+
+def steady_shift_map(plant: Plant, tank: str = "inboard_main", dihedrals: np.ndarray | None = None,
+                     attitudes: np.ndarray | None = None) -> SteadyShiftMap:
+    """Abzug (1996) Fig. 3: dimensionless steady fuel shift versus dihedral and attitude.
+
+    Parameters
+    ----------
+    plant : Plant
+    tank : str
+    dihedrals, attitudes : ndarray, optional
+        Grids [rad]; defaults -2..8 deg and 0..10 deg.
+    """
+    from dataclasses import replace
+
+    from .slosh import gravity_body, tank_axis
+    from .units import g0
+
+    t = plant.tank(tank)
+    dih = np.radians(np.linspace(-2, 8, 51)) if dihedrals is None else np.asarray(dihedrals, float)
+    att = np.radians(np.linspace(0, 10, 51)) if attitudes is None else np.asarray(attitudes, float)
+    ratio = np.empty((att.size, dih.size))
+    for j, G in enumerate(dih):
+        u = tank_axis(replace(t, dihedral=float(G), incidence=0.0), 1)
+        for i, th in enumerate(att):
+            ratio[i, j] = float(u @ gravity_body(float(th))) / g0
+    el = [e for e in slosh_elements(plant, include_fixed=True) if e.tank == tank]
+    limit = el[0].omega**2 * el[0].travel / g0 if el else 0.0
+    return SteadyShiftMap(dih, att, ratio, limit, (t.dihedral, plant.flight.theta0 + t.incidence), tank)
+
+
+@dataclass(frozen=True, slots=True)
+class TravelRangeCurve:
+    """Abzug (1996) Fig. 2: fuel-centroid shift limits versus fill, as fractions of tank length."""
+
+    fill: np.ndarray
+    linear: np.ndarray
+    maximum: np.ndarray
+
+
+def travel_range_curve(fills: np.ndarray | None = None) -> TravelRangeCurve:
+    """Linear range (free surface meets the roof) and maximum shift (tank on its side), box tank."""
+    from .slosh import linear_travel_range, max_travel_range
+
+    f = np.linspace(0.0, 1.0, 101) if fills is None else np.asarray(fills, float)
+    return TravelRangeCurve(f, np.array([linear_travel_range(1.0, x) for x in f]),
+                            np.array([max_travel_range(1.0, x) for x in f]))
