@@ -183,7 +183,19 @@ def load_plant(path: str | Path) -> Plant:
 
 
 def plant_from_dict(data: Mapping[str, Any], file: str = "<dict>") -> Plant:
-    """Build a :class:`Plant` from the parsed contents of a plant file (see :func:`load_plant`)."""
+    """Build a :class:`Plant` from the parsed contents of a plant file (see :func:`load_plant`).
+
+    Parameters
+    ----------
+    data : mapping
+        The parsed TOML document.
+    file : str
+        Name used in error messages.
+
+    Returns
+    -------
+    Plant
+    """
     r = _Reader(file, [])
     top = {"airplane", "flight_condition", "mass", "geometry", "propulsion", "aero_lateral",
            "aero_longitudinal", "wing", "slosh", "tanks"}

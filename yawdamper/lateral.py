@@ -92,8 +92,8 @@ def consistent_matrices(plant: Plant, elements: tuple[SloshElement, ...]
 
     Generalized velocities are ``(u, v, w, p, q, r, edot_1..edot_N)``; the columns of
     ``K`` are the lateral states (``beta, phi, p, psi, r, e_1, edot_1, ...``) and those of
-    ``Ku`` the inputs ``(delta_a, delta_r)``.  The linearized equations (derived in
-    the README, "Consistent model") are
+    ``Ku`` the inputs ``(delta_a, delta_r)``.  The linearized equations (summarized in
+    the README, "Published versus consistent formulation") are
 
     * translation: ``m (vdot + w x V0) + sum_k m_k u_k eddot_k = dF_aero + m dg``;
     * rotation: ``I omegadot + sum_k m_k (r_k x u_k) eddot_k = dM_aero + sum_k m_k e_k (u_k x g0)``;
@@ -105,6 +105,12 @@ def consistent_matrices(plant: Plant, elements: tuple[SloshElement, ...]
     (without ``B(7,4)``: gravity in body axes does not depend on heading); the
     gravity moment is eq. 7's second term; the mass coupling replaces eqs. 6-8's
     spring force, which is what removes the double counting.
+
+    Parameters
+    ----------
+    plant : Plant
+    elements : tuple of SloshElement
+        Sloshing masses (from :func:`yawdamper.slosh_elements`).
 
     Returns
     -------
@@ -200,6 +206,12 @@ def abzug1996_matrices(plant: Plant, elements: tuple[SloshElement, ...]
     Upper-left 5x5 block and ``C`` are the standard small-perturbation forms with
     unprimed body-axis derivatives; each tank adds the published fuel rows and
     columns (``A(7,1), A(7,3), A(7,5)``; ``B(1,6) ... B(7,7)``), ``B(7,4)`` included.
+
+    Parameters
+    ----------
+    plant : Plant
+    elements : tuple of SloshElement
+        Sloshing masses (from :func:`yawdamper.slosh_elements`).
 
     Returns
     -------
@@ -306,5 +318,12 @@ def lateral_model(plant: Plant, formulation: Formulation = "consistent", *, merg
 
 
 def airframe_model(plant: Plant, name: str = "airframe") -> ct.StateSpace:
-    """Airframe-only lateral model (all fuel frozen): states ``beta, phi, p, psi, r``."""
+    """Airframe-only lateral model (all fuel frozen): states ``beta, phi, p, psi, r``.
+
+    Parameters
+    ----------
+    plant : Plant
+    name : str
+        System name.
+    """
     return lateral_model(without_fuel(plant), "consistent", name=name)

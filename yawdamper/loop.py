@@ -182,6 +182,16 @@ def loop_transfer(plant_sys: ct.StateSpace, damper: YawDamper, gain: float | Non
 
     ``L(s) = -K * washout(s) * [r/delta_r](s) * servo(s)``, so that the yaw damper
     closed loop is ``1 / (1 + L)``.  Input ``delta_r_cmd``, output ``yd_fb``.
+
+    Parameters
+    ----------
+    plant_sys : control.StateSpace
+        A lateral model (inputs ``delta_a, delta_r``, an output ``r``).
+    damper : YawDamper
+    gain : float, optional
+        Override the damper gain (CR-2144 convention) [s]; ``gain=1`` gives the loop whose
+        root locus gain is the yaw damper gain.
+    name : str
     """
     k = damper.gain_cr2144 if gain is None else gain
     ol = augmented_plant(plant_sys, damper)

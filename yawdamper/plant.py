@@ -405,6 +405,14 @@ class Plant:
 def with_tank(plant: Plant, name: str, **changes: float | str) -> Plant:
     """Return a copy of ``plant`` with fields of tank ``name`` replaced.
 
+    Parameters
+    ----------
+    plant : Plant
+    name : str
+        Tank name.
+    **changes
+        :class:`Tank` fields and their new values (SI units); an unknown field raises TypeError.
+
     Examples
     --------
     >>> p2 = with_tank(plant, "inboard_main", fill=0.5, height=0.3)  # doctest: +SKIP
@@ -415,7 +423,16 @@ def with_tank(plant: Plant, name: str, **changes: float | str) -> Plant:
 
 
 def with_fill(plant: Plant, fill: float, tanks: tuple[str, ...] | None = None) -> Plant:
-    """Return ``plant`` with the fill fraction of ``tanks`` (default: all wing tanks) set."""
+    """Return ``plant`` with the fill fraction of ``tanks`` set.
+
+    Parameters
+    ----------
+    plant : Plant
+    fill : float
+        Fill fraction 0..1.
+    tanks : tuple of str, optional
+        Tank names; default every wing tank (not the centreline tank).
+    """
     names = tanks if tanks is not None else tuple(t.name for t in plant.tanks if t.placement != "center")
     out = plant
     for n in names:
@@ -424,16 +441,35 @@ def with_fill(plant: Plant, fill: float, tanks: tuple[str, ...] | None = None) -
 
 
 def with_dihedral(plant: Plant, dihedral: float) -> Plant:
-    """Return ``plant`` with the dihedral [rad] of every wing tank set to ``dihedral``."""
+    """Return ``plant`` with the dihedral of every wing tank set.
+
+    Parameters
+    ----------
+    plant : Plant
+    dihedral : float
+        Dihedral [rad], tip up positive.
+    """
     tanks = tuple(replace(t, dihedral=dihedral) if t.placement != "center" else t for t in plant.tanks)
     return replace(plant, tanks=tanks)
 
 
 def with_flight_path(plant: Plant, flight_path: float) -> Plant:
-    """Return ``plant`` with the flight path angle [rad] replaced (alpha kept)."""
+    """Return ``plant`` with the flight path angle replaced (alpha kept, so theta0 changes).
+
+    Parameters
+    ----------
+    plant : Plant
+    flight_path : float
+        Flight path angle gamma [rad].
+    """
     return replace(plant, flight=replace(plant.flight, flight_path=flight_path))
 
 
 def without_fuel(plant: Plant) -> Plant:
-    """Return ``plant`` with every tank emptied (the airframe-only model)."""
+    """Return ``plant`` with every tank emptied (the airframe-only model).
+
+    Parameters
+    ----------
+    plant : Plant
+    """
     return replace(plant, tanks=tuple(replace(t, fill=0.0) for t in plant.tanks))

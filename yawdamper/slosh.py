@@ -54,6 +54,14 @@ def slosh_frequency(length: float, depth: float, model: str = "exact", g: float 
 def slosh_mass_fraction(length: float, depth: float, model: str = "graham_rodriguez") -> float:
     """Fraction of the fuel mass that sloshes in the first mode.
 
+    Parameters
+    ----------
+    length : float
+        Tank length ``a`` [m].
+    depth : float
+        Fuel depth ``d`` [m].
+    model : {"graham_rodriguez", "whole"}
+
     ``"whole"`` returns 1 (Abzug 1996); ``"graham_rodriguez"`` returns
     ``m1 / mF = 8 tanh(pi d / a) / (pi^3 d / a)`` (Graham & Rodriguez 1952;
     Abramson, NASA SP-106, ch. 6), which tends to ``8 / pi^2 = 0.81`` for shallow tanks.
@@ -71,6 +79,15 @@ def slosh_mass_fraction(length: float, depth: float, model: str = "graham_rodrig
 def linear_travel_range(length: float, fill: float) -> float:
     """Largest fuel-centroid shift before the free surface meets the roof or floor [m].
 
+    Parameters
+    ----------
+    length : float
+        Tank length ``a`` [m].
+    fill : float
+        Fill fraction 0..1.
+
+    Notes
+    -----
     Box tank of length ``a``: a tilted plane free surface of slope ``s`` shifts the
     centroid by ``s a^2 / (12 d)``.  For ``fill >= 1/2`` the surface meets the roof
     first, at ``a (1 - f) / (6 f)``; below half full it meets the floor first, at
@@ -91,6 +108,13 @@ def max_travel_range(length: float, fill: float) -> float:
     """Centroid shift with all fuel against one end (tank on its side) [m]: ``a (1 - f) / 2``.
 
     The dashed line of Abzug (1996) Fig. 2.
+
+    Parameters
+    ----------
+    length : float
+        Tank length ``a`` [m].
+    fill : float
+        Fill fraction 0..1.
     """
     if not 0.0 <= fill <= 1.0:
         raise ValueError(f"fill must be within 0..1, got {fill}")
