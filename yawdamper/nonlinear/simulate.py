@@ -1,0 +1,323 @@
+"""Closed-loop time simulation of the nonlinear model: schedules, servo, washout, RK4.
+
+Loop (CR-2144 rudder convention, as :func:`yawdamper.loop.closed_loop`)::
+
+    r_wo = r - a x_wo,  x_wo' = r - a x_wo              (washout s/(s+a))
+    delta_r_cmd = K r_wo + delta_r_pilot(t)
+    rate' = wn^2 (delta_r_cmd - delta_r) - 2 zeta wn rate  (second-order servo)
+    delta_r' = sat_R(rate), held at +-P when it would pass the position limit
+
+The servo limits act on the servo *output*: the position integrates the rate state
+clipped to the rate limit ``R`` (rate limit first) and stops at the position limit ``P``
+(position limit second; no windup of the position, the rate state stays bounded by its
+own damping).  Integration is the classical fourth-order Runge-Kutta method with a
+fixed step (Hairer, Norsett & Wanner 1993, sec. II.1), vectorized over a batch of
+runs (the mass-matrix solve is one batched ``numpy.linalg.solve`` per stage).  Schedule
+switching times should lie on the step grid (the default steps divide whole seconds).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import control as ct
+import numpy as np
+
+from ..errors import InputError
+from .model import NonlinearModel, airframe_rhs
+from .trim import trim_state
+
+
+@dataclass(frozen=True, slots=True)
+class InputSchedule:
+    """A pilot input: pulse, step or doublet on the aileron or the rudder.
+
+    Parameters
+    ----------
+    channel : {"delta_a", "delta_r"}
+        Aileron or rudder (the rudder input adds to the yaw damper command), CR-2144
+        signs: +delta_r is trailing edge left, nose LEFT.
+    kind : {"pulse", "step", "doublet"}
+    amplitude : float
+        [rad].
+    start : float
+        [s].
+    duration : float
+        Pulse length, or half-length of a doublet [s] (unused for a step).
+    """
+
+    channel: Literal["delta_a", "delta_r"]
+    kind: Literal["pulse", "step", "doublet"]
+    amplitude: float
+    start: float = 1.0
+    duration: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.channel not in ("delta_a", "delta_r"):
+            raise InputError("channel must be 'delta_a' or 'delta_r'", key="channel", value=self.channel)
+        if self.kind not in ("pulse", "step", "doublet"):
+            raise InputError("kind must be 'pulse', 'step' or 'doublet'", key="kind", value=self.kind)
+        for k in ("amplitude", "start", "duration"):
+            if not math.isfinite(getattr(self, k)):
+                raise InputError(f"{k} must be finite", key=k, value=getattr(self, k))
+        if self.duration <= 0 and self.kind != "step":
+            raise InputError("duration must be > 0", key="duration", value=self.duration)
+
+    def __call__(self, t):
+        """Value of the schedule at time(s) ``t`` [rad]."""
+        t = np.asarray(t, float)
+        on = t >= self.start
+        if self.kind == "step":
+            return np.where(on, self.amplitude, 0.0)
+        first = on & (t < self.start + self.duration)
+        if self.kind == "pulse":
+            return np.where(first, self.amplitude, 0.0)
+        second = (t >= self.start + self.duration) & (t < self.start + 2 * self.duration)
+        return np.where(first, self.amplitude, np.where(second, -self.amplitude, 0.0))
+
+
+def _inputs(schedules: tuple[InputSchedule, ...], t: float, B: int, amp_scale=None):
+    da = 0.0
+    dr = 0.0
+    for s in schedules:
+        v = float(s(t))
+        if s.channel == "delta_a":
+            da += v
+        else:
+            dr += v
+    if amp_scale is not None:
+        return da * amp_scale, dr * amp_scale
+    return da, dr
+
+
+def closed_loop_rhs(model: NonlinearModel, x: np.ndarray, delta_a, delta_r_pilot) -> np.ndarray:
+    """Time derivative of the full state (airframe, fuel, servo, washout), batched.
+
+    Parameters
+    ----------
+    model : NonlinearModel
+    x : ndarray (B, nstates)
+    delta_a, delta_r_pilot : float or ndarray (B,)
+        Aileron and pilot rudder [rad] (CR-2144 signs).
+
+    Returns
+    -------
+    ndarray (B, nstates)
+    """
+    na = 12 + 2 * model.n_elements
+    dr, rate, xwo = x[:, na], x[:, na + 1], x[:, na + 2]
+    P, R = model.position_limit, model.rate_limit
+    a = model.washout
+    r_wo = x[:, 5] - a * xwo
+    cmd = model.gain * r_wo + delta_r_pilot
+    wn, z = model.servo_wn, model.servo_zeta
+    dr_dot = np.clip(rate, -R, R)
+    dr_dot = np.where(((dr >= P) & (dr_dot > 0)) | ((dr <= -P) & (dr_dot < 0)), 0.0, dr_dot)
+    out = np.empty_like(x)
+    out[:, :na] = airframe_rhs(model, x[:, :na], delta_a, np.clip(dr, -P, P))
+    out[:, na] = dr_dot
+    out[:, na + 1] = wn * wn * (cmd - dr) - 2.0 * z * wn * rate
+    out[:, na + 2] = np.where(a > 0, r_wo, 0.0)
+    return out
+
+
+def integrate(model: NonlinearModel, t_end: float, schedules: tuple[InputSchedule, ...] = (), *,
+              dt: float = 0.02, x0: np.ndarray | None = None, amp_scale: np.ndarray | None = None,
+              every: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Fixed-step RK4 of the closed loop, vectorized over the model's batch.
+
+    Parameters
+    ----------
+    model : NonlinearModel
+        Batch of ``B`` parameter sets (``B = 1`` for a single run).
+    t_end : float
+        Final time [s].
+    schedules : tuple of InputSchedule
+    dt : float
+        Step [s].  The servo (20 rad/s) and the stops (15 omega) set the stability limit;
+        0.02 s gives ``|lambda dt| <= 0.4``, well inside RK4's region.
+    x0 : ndarray (nstates,) or (B, nstates), optional
+        Initial state (default: trim of every run).
+    amp_scale : ndarray (B,), optional
+        Scale factor on the pilot inputs per run.
+    every : int
+        Keep every ``every``-th step.
+
+    Returns
+    -------
+    t : ndarray (nt,)
+    X : ndarray (B, nstates, nt)
+    """
+    if not (t_end > 0 and dt > 0):
+        raise InputError("t_end and dt must be > 0", key="t_end", value=(t_end, dt))
+    B = model.batch
+    nsteps = int(round(t_end / dt))
+    if x0 is None:
+        x = _batch_trim(model)
+    else:
+        x = np.array(np.broadcast_to(np.asarray(x0, float), (B, model.nstates)))
+    nt = nsteps // every + 1
+    X = np.empty((B, model.nstates, nt))
+    X[:, :, 0] = x
+    h2 = 0.5 * dt
+    f = closed_loop_rhs
+    for i in range(nsteps):
+        t = i * dt
+        u0 = _inputs(schedules, t, B, amp_scale)
+        um = _inputs(schedules, t + h2, B, amp_scale)
+        u1 = _inputs(schedules, t + dt, B, amp_scale)
+        k1 = f(model, x, *u0)
+        k2 = f(model, x + h2 * k1, *um)
+        k3 = f(model, x + h2 * k2, *um)
+        k4 = f(model, x + dt * k3, *u1)
+        x = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if (i + 1) % every == 0:
+            X[:, :, (i + 1) // every] = x
+    t = np.arange(nt) * dt * every
+    if not np.all(np.isfinite(X[:, :, -1])):
+        raise FloatingPointError("the simulation diverged (non-finite state); reduce dt")
+    return t, X
+
+
+def _batch_trim(model: NonlinearModel) -> np.ndarray:
+    x = np.repeat(trim_state(model)[None], model.batch, axis=0)
+    N = model.n_elements
+    x[:, 12:12 + N] = model.e0
+    return x
+
+
+#: Output signals of a simulation besides the states.
+OUTPUTS = ("beta", "alpha", "airspeed", "delta_r_cmd", "delta_a", "delta_r_pilot")
+
+
+def _outputs(model: NonlinearModel, t: np.ndarray, X: np.ndarray, schedules, amp_scale=None) -> np.ndarray:
+    """Derived signals (B, len(OUTPUTS), nt)."""
+    u, v, w = X[:, 0], X[:, 1], X[:, 2]
+    Vt = np.sqrt(u * u + v * v + w * w)
+    na = 12 + 2 * model.n_elements
+    da = np.zeros_like(t)
+    drp = np.zeros_like(t)
+    for s in schedules:
+        if s.channel == "delta_a":
+            da = da + s(t)
+        else:
+            drp = drp + s(t)
+    sc = np.ones(X.shape[0]) if amp_scale is None else np.asarray(amp_scale)
+    a = model.washout[:, None]
+    cmd = model.gain[:, None] * (X[:, 5] - a * X[:, na + 2]) + sc[:, None] * drp[None]
+    return np.stack([np.arcsin(v / Vt), np.arctan2(w, u), Vt, cmd, sc[:, None] * da[None],
+                     sc[:, None] * drp[None]], axis=1)
+
+
+def simulate(model: NonlinearModel, t_end: float = 60.0, schedules: tuple[InputSchedule, ...] = (), *,
+             dt: float = 0.02, x0: np.ndarray | None = None, every: int = 1, title: str = ""
+             ) -> ct.TimeResponseData:
+    """Simulate the closed loop and return a python-control ``TimeResponseData``.
+
+    Parameters
+    ----------
+    model : NonlinearModel
+        Single-run model.
+    t_end : float
+        [s].
+    schedules : tuple of InputSchedule
+        Pilot inputs.
+    dt : float
+        RK4 step [s].
+    x0 : ndarray, optional
+        Initial state (default: trim).
+    every : int
+        Keep every ``every``-th step.
+    title : str
+
+    Returns
+    -------
+    control.TimeResponseData
+        Outputs: every state (by name) and ``beta, alpha, airspeed, delta_r_cmd``;
+        inputs ``delta_a, delta_r_pilot``.  Signals are accessible by name,
+        ``res.outputs[res.output_labels.index("phi")]`` or ``res.to_pandas()``.
+    """
+    if model.batch != 1:
+        raise InputError("simulate takes a single-run model; use simulate_batch", key="batch",
+                         value=model.batch)
+    t, X = integrate(model, t_end, tuple(schedules), dt=dt, x0=x0, every=every)
+    Y = _outputs(model, t, X, schedules)
+    outs = np.concatenate([X[0], Y[0, :4]], axis=0)
+    labels = model.state_names + list(OUTPUTS[:4])
+    return ct.TimeResponseData(t, outs, X[0], Y[0, 4:], output_labels=labels,
+                               state_labels=model.state_names, input_labels=["delta_a", "delta_r_pilot"],
+                               title=title or "nonlinear simulation", sysname="yawdamper_nonlinear",
+                               plot_inputs=False)
+
+
+def simulate_batch(model: NonlinearModel, t_end: float = 60.0, schedules: tuple[InputSchedule, ...] = (),
+                   *, dt: float = 0.02, amp_scale: np.ndarray | None = None, every: int = 1,
+                   title: str = "") -> ct.TimeResponseData:
+    """Simulate every run of a batch model at once (one RK4 loop over ``(B, n)`` arrays).
+
+    Parameters
+    ----------
+    model : NonlinearModel
+        From :func:`yawdamper.nonlinear.with_batch`.
+    t_end, schedules, dt, every, title
+        As :func:`simulate`.
+    amp_scale : ndarray (B,), optional
+        Per-run scale of the pilot inputs.
+
+    Returns
+    -------
+    control.TimeResponseData
+        Multi-trace: ``outputs`` of shape ``(noutputs, B, nt)``.
+    """
+    t, X = integrate(model, t_end, tuple(schedules), dt=dt, amp_scale=amp_scale, every=every)
+    Y = _outputs(model, t, X, schedules, amp_scale)
+    outs = np.concatenate([X, Y[:, :4]], axis=1).transpose(1, 0, 2)
+    labels = model.state_names + list(OUTPUTS[:4])
+    return ct.TimeResponseData(t, outs, X.transpose(1, 0, 2), Y[:, 4:].transpose(1, 0, 2),
+                               output_labels=labels, state_labels=model.state_names,
+                               input_labels=["delta_a", "delta_r_pilot"], multi_trace=True,
+                               title=title or "nonlinear simulation (batch)",
+                               sysname="yawdamper_nonlinear", plot_inputs=False)
+
+
+def signal(res: ct.TimeResponseData, name: str) -> np.ndarray:
+    """One output signal of a simulation result by name.
+
+    Parameters
+    ----------
+    res : control.TimeResponseData
+    name : str
+
+    Returns
+    -------
+    ndarray
+        ``(nt,)`` for a single run, ``(B, nt)`` for a batch.
+    """
+    labels = list(res.output_labels)
+    if name not in labels:
+        raise InputError(f"no signal {name!r}; signals are {labels}", key="signal", value=name)
+    return np.asarray(res.outputs)[labels.index(name)]
+
+
+def nlsys(model: NonlinearModel, name: str = "yawdamper_nonlinear") -> ct.NonlinearIOSystem:
+    """The closed loop as a python-control ``nlsys`` (for ``ct.linearize``, ``find_operating_point``).
+
+    Parameters
+    ----------
+    model : NonlinearModel
+        Single-run model.
+    name : str
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States as :attr:`NonlinearModel.state_names`; inputs ``delta_a, delta_r_pilot``;
+        outputs the states.
+    """
+    def upd(t, x, u, params):
+        return closed_loop_rhs(model, np.asarray(x, float)[None], u[0], u[1])[0]
+
+    return ct.nlsys(upd, lambda t, x, u, params: x, states=model.state_names,
+                    inputs=["delta_a", "delta_r_pilot"], outputs=model.state_names, name=name)
