@@ -1,0 +1,579 @@
+"""Handling-qualities Levels (MIL-F-8785C) and stability-margin checks (MIL-F-9490D).
+
+Thresholds are data: ``yawdamper/data/mil_f_8785c.toml`` records each one with its
+source, its confidence and, where the sources disagree (anchors file section 4), the
+alternative value.  The stricter value is the default; :func:`load_criteria` with
+``choice="alternative"`` takes the other one.
+
+Criterion names are stable identifiers used by the report and the CI gate (JUnit test
+names): ``closed_loop_stable``, ``dutch_roll_zeta``, ``dutch_roll_zeta_omega``,
+``dutch_roll_omega``, ``roll_tau``, ``spiral_T2``, ``gain_margin``, ``phase_margin``,
+``disk_margin``.
+
+Levels: 1 satisfactory, 2 acceptable, 3 controllable (MIL-F-8785C 1.5), 4 worse than
+Level 3.  A missing mode (e.g. roll and spiral coalesced into a lateral-phugoid
+oscillation) gets Level 4 and fails, with a note that says why.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+from ..errors import InputError
+from ..modes import ModeTable
+
+CRITERIA = ("closed_loop_stable", "dutch_roll_zeta", "dutch_roll_zeta_omega", "dutch_roll_omega",
+            "roll_tau", "spiral_T2", "gain_margin", "phase_margin", "disk_margin")
+MODAL_CRITERIA = CRITERIA[:6]
+MARGIN_CRITERIA = CRITERIA[6:]
+CLASSES = ("I", "II-C", "II-L", "III", "IV")
+CATEGORIES = ("A", "B", "C")
+#: A root this close to the origin, named ``heading``, is the neutral heading mode.
+HEADING_TOL = 1e-8
+
+
+@dataclass(frozen=True)
+class DutchRollRow:
+    """Table VI minimums for one (level, category, class): zeta, zeta*omega [rad/s], omega [rad/s]."""
+
+    zeta_min: float
+    zeta_omega_min: float
+    omega_min: float
+
+
+@dataclass(frozen=True)
+class MarginBand:
+    """One MIL-F-9490D Table III frequency band.
+
+    ``f_max_hz`` may be ``None`` meaning "the first aeroelastic mode" (the boundary
+    between the mid and high bands); ``v0`` and ``vl`` are ``(gm_db, pm_deg)``.
+    """
+
+    name: str
+    f_min_hz: float | None
+    f_max_hz: float | None
+    v0: tuple[float, float]
+    vl: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class CriteriaData:
+    """Thresholds read from the criteria data file.
+
+    Attributes
+    ----------
+    dutch_roll : dict
+        ``(level, category, class) -> DutchRollRow``.
+    roll_tau_max : dict
+        ``(category, class) -> (L1, L2, L3)`` maximum roll time constant [s].
+    spiral_t2_min : dict
+        ``(category, class) -> (L1, L2, L3)`` minimum time to double [s].
+    phi_beta_threshold : float
+        ``omega^2 |phi/beta|`` above which the zeta*omega minimum rises [(rad/s)^2].
+    phi_beta_increase : tuple
+        Rise coefficients per level.
+    margin_bands : tuple of MarginBand
+    disk_gm_db : tuple
+        Level 1 and Level 2 minimum disk gain margins [dB] (symmetric disk).
+    choice : str
+        ``"default"`` (stricter values) or ``"alternative"``.
+    file : str
+    disagreements : tuple of (key, note)
+    """
+
+    dutch_roll: dict
+    roll_tau_max: dict
+    spiral_t2_min: dict
+    phi_beta_threshold: float
+    phi_beta_increase: tuple[float, float, float]
+    margin_bands: tuple[MarginBand, ...]
+    disk_gm_db: tuple[float, float]
+    choice: str = "default"
+    file: str = ""
+    disagreements: tuple[tuple[str, str], ...] = ()
+
+
+def _default_path() -> Path:
+    return Path(str(resources.files("yawdamper").joinpath("data/mil_f_8785c.toml")))
+
+
+def _num(v: Any, file: str, key: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        raise InputError("expected a finite number", file=file, key=key, value=v)
+    return float(v)
+
+
+def _bound(v: Any, file: str, key: str) -> float | None:
+    if v in ("first_aeroelastic",):
+        return None
+    if v == "inf":
+        return math.inf
+    return _num(v, file, key)
+
+
+def load_criteria(path: str | Path | None = None,
+                  choice: Literal["default", "alternative"] = "default") -> CriteriaData:
+    """Read a handling-qualities criteria data file.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Defaults to the packaged ``yawdamper/data/mil_f_8785c.toml``.
+    choice : {"default", "alternative"}
+        Where sources disagree, ``"default"`` takes the stricter value and
+        ``"alternative"`` the other one recorded in the file.
+
+    Returns
+    -------
+    CriteriaData
+
+    Raises
+    ------
+    InputError
+        Malformed file (names the file, key and value).
+    """
+    if choice not in ("default", "alternative"):
+        raise InputError("choice must be 'default' or 'alternative'", key="choice", value=choice)
+    if path is None:
+        return _load_cached(str(_default_path()), choice)
+    return _load_cached(str(Path(path)), choice)
+
+
+@lru_cache(maxsize=8)
+def _load_cached(file: str, choice: str) -> CriteriaData:
+    try:
+        with open(file, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise InputError("criteria file not found", file=file) from None
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"not valid TOML: {e}", file=file) from None
+    alt = choice == "alternative"
+    notes: list[tuple[str, str]] = []
+
+    def cell(d: Any, key: str, field_: str = "value", alt_field: str = "alternative") -> float:
+        if not isinstance(d, dict) or field_ not in d:
+            raise InputError(f"expected a table with '{field_}'", file=file, key=key, value=d)
+        for req in ("source", "confidence"):
+            if req not in d:
+                raise InputError(f"missing '{req}'", file=file, key=f"{key}.{req}")
+        if "disagreement" in d:
+            notes.append((key, str(d["disagreement"])))
+        v = d[alt_field] if (alt and alt_field in d) else d[field_]
+        return _num(v, file, f"{key}.{field_}")
+
+    dr: dict = {}
+    for i, row in enumerate(data.get("dutch_roll", [])):
+        k = f"dutch_roll[{i}]"
+        lvl = int(row["level"])
+        r = DutchRollRow(cell(row.get("zeta_min"), f"{k}.zeta_min"),
+                         cell(row.get("zeta_omega_min"), f"{k}.zeta_omega_min"),
+                         cell(row.get("omega_min"), f"{k}.omega_min"))
+        for cat in row["categories"]:
+            for cls in row["classes"]:
+                dr.setdefault((lvl, cat, cls), r)
+    roll: dict = {}
+    for i, row in enumerate(data.get("roll", [])):
+        k = f"roll[{i}].tau_max"
+        t = row.get("tau_max")
+        vals = tuple(cell(t, k, f"level{n}", f"alternative_level{n}") for n in (1, 2, 3))
+        for cat in row["categories"]:
+            for cls in row["classes"]:
+                roll.setdefault((cat, cls), vals)
+    spiral: dict = {}
+    for i, row in enumerate(data.get("spiral", [])):
+        k = f"spiral[{i}].t2_min"
+        t = row.get("t2_min")
+        vals = tuple(cell(t, k, f"level{n}", f"alternative_level{n}") for n in (1, 2, 3))
+        for cat in row["categories"]:
+            for cls in row["classes"]:
+                spiral.setdefault((cat, cls), vals)
+    pb = data.get("dutch_roll_phi_beta", {})
+    thr = cell(pb.get("threshold"), "dutch_roll_phi_beta.threshold")
+    inc = tuple(cell(pb.get("increase"), "dutch_roll_phi_beta.increase", f"level{n}") for n in (1, 2, 3))
+    m = data.get("margins", {})
+    bands = []
+    for i, b in enumerate(m.get("bands", [])):
+        k = f"margins.bands[{i}]"
+        v0, vl = b["v0"], b["vl"]
+        bands.append(MarginBand(str(b["name"]), _bound(b["f_min_hz"], file, f"{k}.f_min_hz"),
+                                _bound(b["f_max_hz"], file, f"{k}.f_max_hz"),
+                                (cell(v0, f"{k}.v0", "gain_margin_db"), cell(v0, f"{k}.v0", "phase_margin_deg")),
+                                (cell(vl, f"{k}.vl", "gain_margin_db"), cell(vl, f"{k}.vl", "phase_margin_deg"))))
+    disk = m.get("disk", {})
+    dgm = (cell(disk.get("level1_gm_db"), "margins.disk.level1_gm_db"),
+           cell(disk.get("level2_gm_db"), "margins.disk.level2_gm_db"))
+    for lvl in (1, 2, 3):
+        for cat in CATEGORIES:
+            for cls in CLASSES:
+                if (lvl, cat, cls) not in dr:
+                    raise InputError(f"no Dutch roll row for level {lvl}, category {cat}, class {cls}",
+                                     file=file, key="dutch_roll")
+    for cat in CATEGORIES:
+        for cls in CLASSES:
+            if (cat, cls) not in roll or (cat, cls) not in spiral:
+                raise InputError(f"no roll or spiral row for category {cat}, class {cls}", file=file,
+                                 key="roll" if (cat, cls) not in roll else "spiral")
+    return CriteriaData(dr, roll, spiral, thr, inc, tuple(bands), dgm, choice, file,
+                        tuple(dict.fromkeys(notes)))
+
+
+# ----------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MarginRequirement:
+    """Required margins of the yaw damper loop (broken at the servo input).
+
+    Attributes
+    ----------
+    gain_margin_db : float
+        Minimum of the gain-increase and gain-reduction margins [dB].
+    phase_margin_deg : float
+        Minimum phase margin over every gain crossover [deg].
+    disk_margin_gm_db : float
+        Minimum symmetric disk gain margin [dB]; ``alpha = 2 (10^(g/20) - 1) / (10^(g/20) + 1)``.
+    """
+
+    gain_margin_db: float = 6.0
+    phase_margin_deg: float = 45.0
+    disk_margin_gm_db: float = 6.0
+
+    def __post_init__(self) -> None:
+        for k in ("gain_margin_db", "phase_margin_deg", "disk_margin_gm_db"):
+            v = getattr(self, k)
+            if not (math.isfinite(v) and v >= 0):
+                raise InputError("margin requirement must be a finite number >= 0", key=k, value=v)
+
+
+def disk_alpha_from_gm_db(gm_db: float) -> float:
+    """Symmetric disk size ``alpha`` whose gain range is ``+-gm_db``.
+
+    For skew 0 the disk gain range is ``[(1 - a/2)/(1 + a/2), (1 + a/2)/(1 - a/2)]``
+    (Seiler, Packard & Gahinet 2020, eq. 10), so ``a = 2 (g - 1) / (g + 1)``, ``g = 10^(gm_db/20)``.
+    """
+    g = 10.0 ** (gm_db / 20.0)
+    return 2.0 * (g - 1.0) / (g + 1.0)
+
+
+@dataclass(frozen=True)
+class CriterionResult:
+    """One criterion at one flight condition.
+
+    Attributes
+    ----------
+    name : str
+        Criterion identifier (see :data:`CRITERIA`).
+    value : float
+        Measured value (NaN when the mode is missing; 1/0 for ``closed_loop_stable``).
+    unit : str
+    kind : {"min", "max", "bool"}
+        Whether ``threshold`` is a lower or an upper bound.
+    level : int
+        Level achieved: 1, 2, 3 or 4 (worse than Level 3).
+    threshold : float
+        Threshold of the required level.
+    passed : bool
+        ``level <= required level``.
+    margin : float
+        Distance to the threshold in the value's unit, positive when passed
+        (``value - threshold`` for a minimum, ``threshold - value`` for a maximum).
+    normalized_margin : float
+        ``margin / |threshold|`` (``margin`` if the threshold is 0), capped at +-10.
+    note : str
+    """
+
+    name: str
+    value: float
+    unit: str
+    kind: str
+    level: int
+    threshold: float
+    passed: bool
+    margin: float
+    normalized_margin: float
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class HQAssessment:
+    """Criteria results at one flight condition for a class, category and required level."""
+
+    cls: str
+    category: str
+    required_level: int
+    results: tuple[CriterionResult, ...]
+    choice: str = "default"
+    notes: tuple[str, ...] = field(default=())
+
+    def get(self, name: str) -> CriterionResult:
+        """The result called ``name`` (KeyError if not assessed)."""
+        for r in self.results:
+            if r.name == name:
+                return r
+        raise KeyError(f"criterion {name!r} not assessed; have {[r.name for r in self.results]}")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Names of the assessed criteria."""
+        return tuple(r.name for r in self.results)
+
+    @property
+    def passed(self) -> bool:
+        """True if every assessed criterion passes."""
+        return all(r.passed for r in self.results)
+
+    @property
+    def failures(self) -> tuple[str, ...]:
+        """Names of the failed criteria."""
+        return tuple(r.name for r in self.results if not r.passed)
+
+    @property
+    def level(self) -> int:
+        """Worst level over the criteria."""
+        return max((r.level for r in self.results), default=1)
+
+    def format(self) -> str:
+        """Plain-text table."""
+        lines = [f"{'criterion':<22} {'value':>10} {'unit':<6} {'need':>9} L  pass  note"]
+        for r in self.results:
+            op = ">=" if r.kind == "min" else ("<=" if r.kind == "max" else "==")
+            lines.append(f"{r.name:<22} {r.value:10.4g} {r.unit:<6} {op}{r.threshold:7.4g} {r.level}  "
+                         f"{'yes ' if r.passed else 'NO  '}  {r.note}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.format()
+
+
+def _norm(margin: float, thr: float) -> float:
+    n = margin / abs(thr) if thr != 0 else margin
+    if math.isnan(n):
+        return -10.0
+    return max(-10.0, min(10.0, n))
+
+
+def _level_min(value: float, thresholds: tuple[float, ...]) -> int:
+    """Level for a lower bound: thresholds of Levels 1, 2, 3 (NaN -> 4)."""
+    if math.isnan(value):
+        return 4
+    for lvl, t in enumerate(thresholds, start=1):
+        if value >= t:
+            return lvl
+    return 4
+
+
+def _level_max(value: float, thresholds: tuple[float, ...]) -> int:
+    if math.isnan(value):
+        return 4
+    for lvl, t in enumerate(thresholds, start=1):
+        if value <= t:
+            return lvl
+    return 4
+
+
+def _result(name: str, value: float, unit: str, kind: str, thresholds: tuple[float, ...],
+            required: int, note: str = "") -> CriterionResult:
+    lvl = _level_min(value, thresholds) if kind == "min" else _level_max(value, thresholds)
+    thr = thresholds[required - 1]
+    if math.isnan(value):
+        margin = -math.inf
+    elif kind == "min":
+        margin = value - thr
+    else:
+        margin = thr - value
+    return CriterionResult(name, value, unit, kind, lvl, thr, lvl <= required, margin,
+                           _norm(margin, thr) if math.isfinite(margin) else
+                           (10.0 if margin > 0 else -10.0), note)
+
+
+def _check_class(cls: str, category: str, required_level: int) -> None:
+    if cls not in CLASSES:
+        raise InputError(f"class must be one of {list(CLASSES)} (Class II is II-C or II-L)", key="class",
+                         value=cls)
+    if category not in CATEGORIES:
+        raise InputError(f"category must be one of {list(CATEGORIES)}", key="category", value=category)
+    if required_level not in (1, 2, 3):
+        raise InputError("required level must be 1, 2 or 3", key="level", value=required_level)
+
+
+def closed_loop_stable(modes: ModeTable) -> tuple[bool, float, str]:
+    """Whether every mode decays, the neutral heading root excepted.
+
+    Returns ``(stable, max_real_part, note)``; the heading root (``|lambda| <=``
+    :data:`HEADING_TOL`, named ``heading``) is neutral and does not count, because
+    heading feeds back into nothing in a heading-invariant model (notes section 3).
+    """
+    worst, note = -math.inf, ""
+    for m in modes:
+        if m.name == "heading" and abs(m.eigenvalue) <= HEADING_TOL:
+            continue
+        if m.eigenvalue.real > worst:
+            worst, note = m.eigenvalue.real, m.name
+    return worst < 0.0, worst, f"least stable: {note}" if note else ""
+
+
+def hq_levels(modes: ModeTable, cls: str = "III", category: str = "C", *, required_level: int = 1,
+              margins: Any = None, requirement: MarginRequirement | None = None,
+              phi_beta: float | None = None, criteria: CriteriaData | None = None) -> HQAssessment:
+    """Handling-qualities Levels of a closed-loop mode table (MIL-F-8785C 3.3.1).
+
+    Parameters
+    ----------
+    modes : ModeTable
+        Closed-loop modes (:func:`yawdamper.modes.mode_table`).
+    cls : {"I", "II-C", "II-L", "III", "IV"}
+        Airplane class (MIL-F-8785C 3.1.1).
+    category : {"A", "B", "C"}
+        Flight phase category (MIL-F-8785C 3.1.11).
+    required_level : {1, 2, 3}
+        Level each criterion must reach to pass.
+    margins : LoopMargins, optional
+        :func:`yawdamper.design.margins.loop_margins` of the loop broken at the servo
+        input; when given, ``gain_margin``, ``phase_margin`` and ``disk_margin`` are assessed.
+    requirement : MarginRequirement, optional
+        Required margins; default the MIL-F-9490D mid-band Level 1 values (6 dB, 45 deg)
+        and a 6 dB symmetric disk.
+    phi_beta : float, optional
+        Dutch roll ``|phi/beta|`` (eigenvector ratio); when
+        ``omega^2 |phi/beta|`` exceeds 20 (rad/s)^2 the zeta*omega minimum rises
+        (MIL-F-8785C Table VI footnote).
+    criteria : CriteriaData, optional
+        Thresholds; default :func:`load_criteria()`.
+
+    Returns
+    -------
+    HQAssessment
+        Criteria in the order of :data:`CRITERIA`.
+
+    Notes
+    -----
+    * ``dutch_roll_zeta``, ``dutch_roll_zeta_omega``, ``dutch_roll_omega``: minimums of
+      MIL-F-8785C 3.3.1.1 Table VI.
+    * ``roll_tau``: maximum roll-mode time constant, 3.3.1.2 Table VII; an unstable roll
+      root is Level 4.
+    * ``spiral_T2``: minimum time to double bank angle ``ln 2 / lambda_s``, 3.3.1.3
+      Table VIII; a convergent (or neutral) spiral has ``T2 = inf`` and meets every level.
+    * Margins: MIL-F-9490D 3.1.3.6 Table III; see the data file for the level mapping.
+    """
+    _check_class(cls, category, required_level)
+    cd = criteria or load_criteria()
+    notes: list[str] = []
+    res: list[CriterionResult] = []
+    stable, worst, snote = closed_loop_stable(modes)
+    res.append(CriterionResult("closed_loop_stable", 1.0 if stable else 0.0, "-", "bool", 1 if stable else 4,
+                               1.0, stable, -worst, -worst, snote + f" (max Re = {worst:.4g} 1/s)"))
+    rows = [cd.dutch_roll[(lvl, category, cls)] for lvl in (1, 2, 3)]
+    dr = modes.get("dutch_roll")
+    if dr is None:
+        miss = "no oscillatory Dutch roll mode in the mode table"
+        for nm, unit in (("dutch_roll_zeta", "-"), ("dutch_roll_zeta_omega", "rad/s"),
+                         ("dutch_roll_omega", "rad/s")):
+            res.append(_result(nm, math.nan, unit, "min", (0.0, 0.0, 0.0), required_level, miss))
+    else:
+        zw_thr = [r.zeta_omega_min for r in rows]
+        zw_note = ""
+        if phi_beta is not None and math.isfinite(phi_beta):
+            x = dr.omega_n**2 * phi_beta
+            if x > cd.phi_beta_threshold:
+                zw_thr = [t + c * (x - cd.phi_beta_threshold) for t, c in zip(zw_thr, cd.phi_beta_increase)]
+                zw_note = f"raised: omega^2 |phi/beta| = {x:.3g} > {cd.phi_beta_threshold:g}"
+        res.append(_result("dutch_roll_zeta", dr.zeta, "-", "min", tuple(r.zeta_min for r in rows),
+                           required_level))
+        res.append(_result("dutch_roll_zeta_omega", dr.zeta * dr.omega_n, "rad/s", "min", tuple(zw_thr),
+                           required_level, zw_note))
+        res.append(_result("dutch_roll_omega", dr.omega_n, "rad/s", "min", tuple(r.omega_min for r in rows),
+                           required_level))
+    roll, spiral = modes.get("roll"), modes.get("spiral")
+    coalesced = any(m.name == "oscillatory" for m in modes)
+    why = ("roll and spiral coalesced into an oscillatory lateral-phugoid mode" if coalesced
+           else "no real {} root in the mode table")
+    if roll is None:
+        res.append(_result("roll_tau", math.nan, "s", "max", cd.roll_tau_max[(category, cls)], required_level,
+                           why.format("roll")))
+    else:
+        tau = roll.time_constant if roll.eigenvalue.real < 0 else math.inf
+        res.append(_result("roll_tau", tau, "s", "max", cd.roll_tau_max[(category, cls)], required_level,
+                           "" if roll.eigenvalue.real < 0 else "roll root unstable or neutral"))
+    if spiral is None:
+        res.append(_result("spiral_T2", math.nan, "s", "min", cd.spiral_t2_min[(category, cls)],
+                           required_level, why.format("spiral")))
+    else:
+        t2 = spiral.time_to_double  # ln 2 / lambda for lambda > 0, inf otherwise
+        res.append(_result("spiral_T2", t2, "s", "min", cd.spiral_t2_min[(category, cls)], required_level,
+                           "convergent spiral" if math.isinf(t2) else "divergent spiral"))
+    if margins is not None:
+        res.extend(margin_results(margins, requirement or MarginRequirement(), required_level, cd))
+    notes.extend(f"{key}: {note}" for key, note in cd.disagreements)
+    return HQAssessment(cls, category, required_level, tuple(res), cd.choice, tuple(notes))
+
+
+def _finite_or_inf(v: Any) -> float:
+    if v is None:
+        return math.inf
+    v = float(v)
+    return math.inf if math.isnan(v) else abs(v)
+
+
+def margin_results(margins: Any, requirement: MarginRequirement, required_level: int = 1,
+                   criteria: CriteriaData | None = None) -> list[CriterionResult]:
+    """``gain_margin``, ``phase_margin`` and ``disk_margin`` results (MIL-F-9490D 3.1.3.6).
+
+    Parameters
+    ----------
+    margins : LoopMargins
+        Needs ``closed_loop_stable``, ``gm_increase_db``, ``gm_reduction_db``, ``pm_deg``
+        and ``disk_margin.gain_margin_db`` (lower, upper) or ``disk_margin.alpha``.  Missing
+        margins (no crossing) are infinite; reduction margins are taken by magnitude.
+    requirement : MarginRequirement
+        Required values (pass/fail at ``required_level``).
+    required_level : int
+    criteria : CriteriaData, optional
+
+    Returns
+    -------
+    list of CriterionResult
+        Levels: Level 1 meets the V0 column of the mid band (or ``requirement`` if
+        stricter), Level 2 the VL column, Level 3 any positive margin; a closed loop
+        that is not stable gives Level 4 and zero margins.
+    """
+    cd = criteria or load_criteria()
+    mid = next((b for b in cd.margin_bands if b.name == "mid"), None)
+    v0 = mid.v0 if mid else (6.0, 45.0)
+    vl = mid.vl if mid else (4.5, 30.0)
+    stable = bool(getattr(margins, "closed_loop_stable", True))
+    gm = min(_finite_or_inf(getattr(margins, "gm_increase_db", None)),
+             _finite_or_inf(getattr(margins, "gm_reduction_db", None)))
+    pm = getattr(margins, "pm_deg", None)
+    pm = math.inf if pm is None or (isinstance(pm, float) and math.isnan(pm)) else float(pm)
+    dm = getattr(margins, "disk_margin", None)
+    dgm = math.nan
+    if dm is not None:
+        g = getattr(dm, "gain_margin_db", getattr(dm, "gm_db", None))
+        if g is not None:
+            g = (g,) if isinstance(g, int | float) else tuple(g)
+            dgm = min(abs(float(x)) for x in g)
+        elif getattr(dm, "alpha", None) is not None:
+            a = float(dm.alpha)
+            dgm = math.inf if a >= 2 else 20 * math.log10((1 + a / 2) / (1 - a / 2))
+    note = "" if stable else "closed loop unstable: margins are not defined"
+    if not stable:
+        gm, pm, dgm = -math.inf, -math.inf, -math.inf
+
+    def thr(req: float, l1: float, l2: float) -> tuple[float, float, float]:
+        t = [l1, l2, 1e-12]
+        t[required_level - 1] = req
+        return (t[0], t[1], t[2])
+
+    out = [_result("gain_margin", gm, "dB", "min", thr(requirement.gain_margin_db, v0[0], vl[0]),
+                   required_level, note or "min of gain-increase and gain-reduction margins"),
+           _result("phase_margin", pm, "deg", "min", thr(requirement.phase_margin_deg, v0[1], vl[1]),
+                   required_level, note),
+           _result("disk_margin", dgm, "dB", "min",
+                   thr(requirement.disk_margin_gm_db, cd.disk_gm_db[0], cd.disk_gm_db[1]), required_level,
+                   note or ("symmetric disk gain margin" if not math.isnan(dgm) else "disk margin missing"))]
+    return out

@@ -1,0 +1,292 @@
+"""Evaluate a design at a point and over its envelope against its criteria.
+
+At each point: plant at (fill, dihedral) (airframe-only where the fuel does not slosh,
+:mod:`yawdamper.design.envelope`), the yaw damper of the design at that point
+(scheduled or fixed), the closed loop (:func:`yawdamper.loop.closed_loop`), its mode
+table, the loop broken at the servo input (:func:`yawdamper.loop.loop_transfer`) and its
+margins, and the handling-qualities assessment (:func:`yawdamper.design.criteria.hq_levels`).
+
+Sweeps take an optional :class:`concurrent.futures.Executor` (a process pool, or a Dask
+``Client.get_executor()``) and draw a small progress bar on stderr.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from typing import Any
+
+import control as ct
+import numpy as np
+
+from ..lateral import lateral_model
+from ..loop import YawDamper, closed_loop, loop_transfer
+from ..modes import ModeTable, mode_table
+from ..plant import Plant
+from .criteria import MARGIN_CRITERIA, HQAssessment, hq_levels, load_criteria
+from .envelope import fuel_state, plant_at
+from .margins import LoopMargins, loop_margins
+from .spec import LMI_CRITERIA, Design
+
+
+# ----------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PointEvaluation:
+    """A design evaluated at one envelope point.
+
+    Attributes
+    ----------
+    fill, dihedral : float
+        Envelope point (dihedral in rad).
+    fuel_state : {"slosh", "fixed", "empty", "full"}
+    damper : YawDamper
+        The damper used (scheduled gain at this point, if any).
+    modes : ModeTable
+        Closed-loop modes.
+    assessment : HQAssessment
+        Criteria of the design (LMI criteria are not assessed here).
+    margins : LoopMargins or None
+        :func:`yawdamper.design.margins.loop_margins` of the loop at the servo input.
+    phi_beta : float
+        Dutch roll ``|phi/beta|`` from the closed-loop eigenvector (NaN if no Dutch roll).
+    """
+
+    fill: float
+    dihedral: float
+    fuel_state: str
+    damper: YawDamper
+    modes: ModeTable
+    assessment: HQAssessment
+    margins: LoopMargins | None
+    phi_beta: float
+
+    @property
+    def fixed(self) -> bool:
+        """True when the fuel gives no slosh mode here (airframe-only plant)."""
+        return self.fuel_state != "slosh"
+
+
+def _phi_beta(cl: ct.StateSpace, modes: ModeTable) -> float:
+    dr = modes.get("dutch_roll")
+    if dr is None:
+        return math.nan
+    names = list(cl.state_labels)
+    w, v = np.linalg.eig(np.asarray(cl.A))
+    k = int(np.argmin(np.abs(w - dr.eigenvalue)))
+    ib, ip = names.index("beta"), names.index("phi")
+    return float(abs(v[ip, k]) / abs(v[ib, k])) if abs(v[ib, k]) > 0 else math.inf
+
+
+def evaluate_point(plant: Plant, design: Design, fill: float, dihedral: float,
+                   damper: YawDamper | None = None) -> PointEvaluation:
+    """Evaluate ``design`` at one (fill, dihedral) point.
+
+    Parameters
+    ----------
+    plant : Plant
+    design : Design
+    fill : float
+        Fill fraction of ``design.envelope.tanks``.
+    dihedral : float
+        [rad].
+    damper : YawDamper, optional
+        Override the design's damper (used by the gain sweeps).
+
+    Returns
+    -------
+    PointEvaluation
+    """
+    p = plant_at(plant, fill, dihedral, design.envelope.tanks)
+    state = fuel_state(p, design.envelope.tanks)
+    sys_ = lateral_model(p, design.formulation)
+    yd = damper or design.damper_at(fill, dihedral)
+    cl = closed_loop(sys_, yd)
+    modes = mode_table(cl)
+    names = design.criteria.names
+    margins = None
+    if any(n in MARGIN_CRITERIA for n in names):
+        margins = loop_margins(loop_transfer(sys_, yd))
+    pb = _phi_beta(cl, modes)
+    cs = design.criteria
+    full = hq_levels(modes, cs.aircraft_class, cs.category, required_level=cs.level, margins=margins,
+                     requirement=cs.requirement, phi_beta=pb, criteria=load_criteria(choice=cs.choice))
+    keep = tuple(r for r in full.results if r.name in names)
+    assess = HQAssessment(full.cls, full.category, full.required_level, keep, full.choice, full.notes)
+    return PointEvaluation(float(fill), float(dihedral), state, yd, modes, assess, margins, pb)
+
+
+# ----------------------------------------------------------------------------------------
+class Progress:
+    """A tiny stderr progress bar (no dependency); silent when ``enabled`` is False."""
+
+    def __init__(self, total: int, label: str = "", enabled: bool = True, stream: Any = None) -> None:
+        self.total, self.label, self.enabled = max(int(total), 1), label, enabled
+        self.stream = stream or sys.stderr
+        self.done, self.t0, self._last = 0, time.perf_counter(), 0.0
+
+    def update(self, n: int = 1) -> None:
+        """Advance by ``n`` and redraw (at most 10 times a second)."""
+        self.done += n
+        now = time.perf_counter()
+        if self.enabled and (now - self._last > 0.1 or self.done >= self.total):
+            self._last = now
+            frac = self.done / self.total
+            bar = "#" * int(30 * frac)
+            self.stream.write(f"\r{self.label} [{bar:<30}] {self.done}/{self.total} {now - self.t0:6.1f} s")
+            if self.done >= self.total:
+                self.stream.write("\n")
+            self.stream.flush()
+
+
+def run_rows(fn: Any, rows: Sequence[Any], executor: Executor | None, progress: bool, label: str) -> list[Any]:
+    """Apply ``fn`` to each row, serially or on ``executor``, keeping order, with a progress bar."""
+    bar = Progress(len(rows), label, progress)
+    if executor is None:
+        out = []
+        for r in rows:
+            out.append(fn(*r))
+            bar.update()
+        return out
+    from concurrent.futures import as_completed
+    futs = {executor.submit(fn, *r): i for i, r in enumerate(rows)}
+    res: list[Any] = [None] * len(rows)
+    for f in as_completed(futs):
+        res[futs[f]] = f.result()
+        bar.update()
+    return res
+
+
+def _eval_row(plant: Plant, design: Design, fill: float, dihedrals: np.ndarray) -> list[PointEvaluation]:
+    return [evaluate_point(plant, design, fill, float(d)) for d in dihedrals]
+
+
+@dataclass(frozen=True, eq=False)
+class EnvelopeEvaluation:
+    """A design evaluated over a grid of fills x dihedrals.
+
+    Attributes
+    ----------
+    design : Design
+    fills, dihedrals : ndarray
+        Grid (dihedral in rad).
+    points : tuple of tuple of PointEvaluation
+        ``points[i][j]`` at ``fills[i], dihedrals[j]``.
+    names : tuple of str
+        Criteria assessed.
+    """
+
+    design: Design
+    fills: np.ndarray
+    dihedrals: np.ndarray
+    points: tuple[tuple[PointEvaluation, ...], ...]
+    names: tuple[str, ...]
+
+    def _array(self, name: str, attr: str) -> np.ndarray:
+        return np.array([[getattr(p.assessment.get(name), attr) for p in row] for row in self.points])
+
+    def value(self, name: str) -> np.ndarray:
+        """Values of criterion ``name``, shape ``(len(fills), len(dihedrals))``."""
+        return self._array(name, "value").astype(float)
+
+    def level(self, name: str) -> np.ndarray:
+        """Levels (1..4) of criterion ``name``."""
+        return self._array(name, "level").astype(int)
+
+    def passes(self, name: str) -> np.ndarray:
+        """Pass flags of criterion ``name``."""
+        return self._array(name, "passed").astype(bool)
+
+    def margin(self, name: str) -> np.ndarray:
+        """Normalized margins of criterion ``name`` (positive: met)."""
+        return self._array(name, "normalized_margin").astype(float)
+
+    @property
+    def fixed(self) -> np.ndarray:
+        """True where the fuel gives no slosh mode."""
+        return np.array([[p.fixed for p in row] for row in self.points])
+
+    def worst(self, name: str) -> PointEvaluation:
+        """The point with the smallest normalized margin of criterion ``name``."""
+        m = self.margin(name)
+        i, j = np.unravel_index(int(np.argmin(m)), m.shape)
+        return self.points[i][j]
+
+    @property
+    def criterion_passed(self) -> dict[str, bool]:
+        """Overall pass per criterion (every point passes)."""
+        return {n: bool(np.all(self.passes(n))) for n in self.names}
+
+    @property
+    def failures(self) -> tuple[str, ...]:
+        """Criteria that fail somewhere in the envelope."""
+        return tuple(n for n, ok in self.criterion_passed.items() if not ok)
+
+    @property
+    def passed(self) -> bool:
+        """True if every criterion passes at every point."""
+        return not self.failures
+
+    @property
+    def unexpected(self) -> tuple[tuple[str, str], ...]:
+        """Differences from ``design.expected_failures``: ``(name, "failed"|"passed")``.
+
+        ``"failed"``: failed though not expected to; ``"passed"``: expected to fail
+        but passed.  LMI criteria (not assessed here) are ignored.
+        """
+        exp = {n for n in self.design.expected_failures if n not in LMI_CRITERIA}
+        got = set(self.failures)
+        return tuple(sorted([(n, "failed") for n in got - exp] + [(n, "passed") for n in exp - got]))
+
+    @property
+    def matches_expected(self) -> bool:
+        """True if the outcome is the one the design file records."""
+        return not self.unexpected
+
+    def summary(self) -> str:
+        """Plain-text summary: per criterion, pass fraction and the worst point."""
+        lines = [f"design {self.design.name}: {'PASS' if self.passed else 'FAIL'} "
+                 f"({len(self.fills)} x {len(self.dihedrals)} points; expected "
+                 f"{'pass' if self.design.expected_pass else list(self.design.expected_failures)}; "
+                 f"{'as expected' if self.matches_expected else 'UNEXPECTED ' + str(self.unexpected)})"]
+        for n in self.names:
+            ok = self.passes(n)
+            w = self.worst(n)
+            r = w.assessment.get(n)
+            lines.append(f"  {n:<22} {ok.mean() * 100:5.1f}% pass   worst {r.value:9.4g} {r.unit:<5} "
+                         f"(need {r.threshold:.4g}) at fill {w.fill:.3f}, dihedral "
+                         f"{math.degrees(w.dihedral):+.2f} deg [{w.fuel_state}]")
+        return "\n".join(lines)
+
+
+def evaluate_envelope(plant: Plant, design: Design, fills: Sequence[float] | None = None,
+                      dihedrals: Sequence[float] | None = None, executor: Executor | None = None,
+                      progress: bool = True) -> EnvelopeEvaluation:
+    """Evaluate ``design`` over a grid of fills x dihedrals.
+
+    Parameters
+    ----------
+    plant : Plant
+    design : Design
+    fills, dihedrals : sequence of float, optional
+        Grid (dihedral in rad); default the envelope's off-grid check points
+        (:meth:`Envelope.check_points`).
+    executor : concurrent.futures.Executor, optional
+        Runs one task per fill row (the plant and the design must pickle).
+    progress : bool
+        Draw a progress bar on stderr.
+
+    Returns
+    -------
+    EnvelopeEvaluation
+    """
+    cf, cd = design.envelope.check_points()
+    f = np.asarray(cf if fills is None else fills, dtype=float)
+    d = np.asarray(cd if dihedrals is None else dihedrals, dtype=float)
+    rows = run_rows(_eval_row, [(plant, design, float(x), d) for x in f], executor, progress,
+                    f"evaluate {design.name}")
+    names = tuple(n for n in design.criteria.names if n not in LMI_CRITERIA)
+    return EnvelopeEvaluation(design, f, d, tuple(tuple(r) for r in rows), names)
