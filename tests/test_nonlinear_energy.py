@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from yawdamper.nonlinear import NonlinearOptions, energy, nonlinear_model
-from yawdamper.nonlinear.simulate import integrate
+from yawdamper.nonlinear._fast import integrate_single
 
 
 def test_energy_conserved_with_stops(plant):
@@ -15,7 +15,7 @@ def test_energy_conserved_with_stops(plant):
     N = model.n_elements
     x0[3], x0[4], x0[5] = 0.05, 0.02, -0.04  # body rates [rad/s]
     x0[12 + N:12 + 2 * N] = [1.0, -0.6]  # fuel velocities: both masses reach their stops
-    t, X = integrate(model, 60.0, dt=0.01, x0=x0)
+    t, X = integrate_single(model, 60.0, (), 0.01, x0)
     E = energy(model, X[0].T)
     e = X[0, 12:12 + N]
     assert np.any(np.abs(e) > model.travel[:, None])  # the stops are hit
@@ -34,7 +34,7 @@ def test_stop_damping_dissipates(plant):
     x0 = trim.x0.copy()
     N = model.n_elements
     x0[12 + N:12 + 2 * N] = [1.0, -0.6]
-    t, X = integrate(model, 20.0, dt=0.01, x0=x0)
+    t, X = integrate_single(model, 20.0, (), 0.01, x0)
     E = energy(model, X[0].T)
     assert E[-1] < E[0] - 0.05 * 0.5 * np.sum(model.mk * x0[12 + N:12 + 2 * N] ** 2)
     assert np.all(np.diff(E) < 1e-6 * abs(E[0]))  # never creates energy

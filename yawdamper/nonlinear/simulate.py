@@ -242,7 +242,12 @@ def simulate(model: NonlinearModel, t_end: float = 60.0, schedules: tuple[InputS
     if model.batch != 1:
         raise InputError("simulate takes a single-run model; use simulate_batch", key="batch",
                          value=model.batch)
-    t, X = integrate(model, t_end, tuple(schedules), dt=dt, x0=x0, every=every)
+    from ._fast import integrate_single
+
+    x_init = trim_state(model) if x0 is None else np.asarray(x0, float)
+    t, X = integrate_single(model, t_end, tuple(schedules), dt, x_init, every)  # scalar fast path
+    if not np.all(np.isfinite(X[:, :, -1])):
+        raise FloatingPointError("the simulation diverged (non-finite state); reduce dt")
     Y = _outputs(model, t, X, schedules)
     outs = np.concatenate([X[0], Y[0, :4]], axis=0)
     labels = model.state_names + list(OUTPUTS[:4])
