@@ -98,3 +98,22 @@ def test_cli_simulate(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "bank final" in out and "inboard_main_left" in out
     assert csv.stat().st_size > 1000 and png.stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_long_record_no_divergence(plant):
+    """300 s: the bank decays at the consistent model's spiral root, not abzug1996's +root."""
+    from yawdamper.lateral import lateral_model
+    from yawdamper.loop import closed_loop
+    from yawdamper.nonlinear.cases import PAPER_DAMPER
+
+    res = run_case("long_record", plant)
+    t, phi = np.asarray(res.response.time), signal(res.response, "phi")
+    i1, i2 = np.searchsorted(t, 100.0), np.searchsorted(t, 300.0) - 1
+    rate = math.log(phi[i2] / phi[i1]) / (t[i2] - t[i1])
+    lin = closed_loop(lateral_model(res.model.plant, "consistent", merge_pairs=False), PAPER_DAMPER)
+    ev = np.linalg.eigvals(lin.A)
+    real = sorted(ev[np.abs(ev.imag) < 1e-9].real)
+    spiral = [x for x in real if -0.2 < x < -1e-6][-1]
+    assert rate < 0  # no divergence in the nonlinear model
+    assert abs(rate - spiral) < 0.1 * abs(spiral)  # decays at the consistent spiral root (10 %: fit over a nonlinear record)
