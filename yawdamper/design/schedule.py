@@ -328,7 +328,7 @@ def scheduled_design(design: Design, schedule: GainSchedule, name: str | None = 
 def schedule_to_dict(schedule: GainSchedule) -> dict[str, Any]:
     """Plain-data form of a schedule (the ``[schedule]`` table of a design file)."""
     out: dict[str, Any] = {"interpolation": schedule.interpolation, "source": schedule.source,
-                           "fill": [float(x) for x in schedule.fill],
+                           "fill": [round(float(x), 6) for x in schedule.fill],
                            "dihedral_deg": [round(float(x) / deg, 6) for x in schedule.dihedral],
                            "gain_s": [[round(float(v), 6) for v in row] for row in schedule.gain]}
     if schedule.washout is not None:
