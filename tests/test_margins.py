@@ -70,6 +70,7 @@ def test_textbook_first_order_unstable():
     assert d.gain_margin_db[0] == pytest.approx(-20 * math.log10(2), rel=1e-12)
     assert d.phase_margin_deg == pytest.approx(math.degrees(2 * math.atan(1 / 3)), rel=1e-12)
     assert m.stable_gain_range[0] == pytest.approx(0.5, rel=1e-9) and m.stable_gain_range[1] == math.inf
+    assert m.gain_range_verified
 
 
 def test_textbook_second_order_unstable():
@@ -142,6 +143,7 @@ def test_open_loop_unstable_issue_784(divergent_loop):
     m = loop_margins(L)
     assert m.closed_loop_stable and m.open_loop_unstable_poles == 1
     lo, hi = m.stable_gain_range
+    assert m.gain_range_verified
     assert m.gm_reduction_db == pytest.approx(-20 * math.log10(lo))
     assert m.gm_increase_db == pytest.approx(20 * math.log10(hi))
     assert 3.0 < m.gm_reduction_db < 20.0 and m.gm_increase_db > 20.0

@@ -28,8 +28,8 @@ divergence and a yaw damper without washout): by the Nyquist criterion the plot 
 must encircle ``-1`` once counter-clockwise per unstable open-loop pole, so reducing the
 gain destabilizes the loop too.  The relevant margins are then the smallest *reduction*
 margin and the smallest *increase* margin, i.e. the stable gain interval
-``stable_gain_range`` around 1, which is also verified here by closed-loop eigenvalues at
-its ends.  A single "GM" closest to 0 dB (python-control's default) can be a reduction
+``stable_gain_range`` around 1, which is also checked by closed-loop eigenvalues
+(``gain_range_verified``).  A single "GM" closest to 0 dB (python-control's default) can be a reduction
 margin and is meaningless without the stability flag.
 """
 
@@ -171,9 +171,13 @@ class LoopMargins:
         None if the closed loop is unstable (the disk margin presumes nominal stability).
     stable_gain_range : tuple of float or None
         ``(lower, upper)`` loop-gain factors between which the closed loop stays stable,
-        from the crossover gains and checked by eigenvalues (None if unstable at 1).
+        from the crossover gains (None if unstable at 1).
     frequency_response : FrequencyResponse
     system_name : str
+    gain_range_verified : bool
+        Closed-loop eigenvalues confirm ``stable_gain_range``: stable at the geometric
+        midpoints between 1 and each end, unstable 1 % beyond each finite non-zero end
+        (and stable at a gain of 1000 if ``upper`` is inf).
     """
 
     closed_loop_stable: bool
@@ -188,6 +192,7 @@ class LoopMargins:
     stable_gain_range: tuple[float, float] | None
     frequency_response: FrequencyResponse
     system_name: str = ""
+    gain_range_verified: bool = False
 
     @property
     def gm_increase_db(self) -> float:
@@ -388,9 +393,12 @@ def loop_margins(L: ct.StateSpace, omega: Sequence[float] | np.ndarray | None = 
     rng = None
     if stable:
         dm = _disk_margin(Lj, om, Lw, l0)
-        rng = _stable_range(A, B, C, D, [g.factor for g in gms])
+        lo, hi, verified = _stable_range(A, B, C, D, [g.factor for g in gms])
+        rng = (lo, hi)
+    else:
+        verified = False
     return LoopMargins(stable, cl_poles, ol, n_unst, n_imag, neutral, tuple(gms), tuple(pms), dm, rng, fr,
-                       L.name or "")
+                       L.name or "", verified)
 
 
 def _disk_margin(Lj, om: np.ndarray, Lw: np.ndarray, l0: complex | None) -> DiskMargin:
@@ -416,22 +424,36 @@ def _disk_margin(Lj, om: np.ndarray, Lw: np.ndarray, l0: complex | None) -> Disk
 
 
 def _stable_range(A, B, C, D, factors: list[float]) -> tuple[float, float]:
-    """Stable gain interval around 1 from the crossover gains, each end checked by eigenvalues.
+    """Stable gain interval around 1 from the crossover gains, checked by eigenvalues.
 
     The closed-loop roots can reach the imaginary axis only at a crossover gain, so the
     loop is stable on the whole open interval between the nearest crossover gains below
-    and above 1.  Both ends are verified: just inside stable (at 1 already known), and
-    a gain slightly beyond an end unstable unless the root only touches the axis.
+    and above 1.  Returns ``(lower, upper, verified)``: ``verified`` is True if the closed
+    loop is stable at the geometric midpoints between 1 and each end and unstable 1 %
+    beyond each non-trivial end (False flags a crossover the grid missed, or a root that
+    only touches the axis).
+    If no crossover lies below 1 but the loop is unstable at a tiny gain (a crossing the
+    grid missed), the lower end is found by bisection on closed-loop eigenvalues.
     """
     below = [f for f in factors if f < 1.0]
     above = [f for f in factors if f > 1.0]
     lower = max(below) if below else 0.0
     upper = min(above) if above else math.inf
-    # with no crossover below 1, the loop must be stable down to k -> 0+: check it
-    if lower == 0.0:
-        ok, _, _ = _stable(A, B, C, D, 1e-6)
-        if not ok:
-            from ..errors import InconclusiveError
-            raise InconclusiveError("closed loop is unstable at a small gain but no reduction crossover was "
-                                    "found on the grid; pass a denser or wider omega")
-    return lower, upper
+    # with no crossover below 1 the loop must stay stable down to k -> 0+; if it does not, a
+    # crossing was missed by the grid: find the boundary by bisection on the eigenvalues
+    if lower == 0.0 and not _stable(A, B, C, D, 1e-9)[0]:
+        a, b = 1e-9, 1.0
+        for _ in range(80):
+            m = math.sqrt(a * b)
+            a, b = (a, m) if _stable(A, B, C, D, m)[0] else (m, b)
+            if b / a < 1 + 1e-12:
+                break
+        lower = b
+    ok = _stable(A, B, C, D, math.sqrt(max(lower, 1e-300)))[0] if lower > 0 else True
+    if lower > 0:
+        ok &= not _stable(A, B, C, D, lower / 1.01)[0]
+    if math.isfinite(upper):
+        ok &= _stable(A, B, C, D, math.sqrt(upper))[0] and not _stable(A, B, C, D, upper * 1.01)[0]
+    else:
+        ok &= _stable(A, B, C, D, 1e3)[0]
+    return lower, upper, bool(ok)

@@ -91,7 +91,7 @@ class RootLocus:
     roots : ndarray, shape (n_points, n), complex
         ``roots[i, j]`` is branch ``j`` at ``values[i]``.
     poles : ndarray, shape (n,)
-        Start of the branches: open-loop poles (gain locus) or the roots at
+        Open-loop poles ordered like the branches (gain locus), or the roots at
         ``values[0]`` (parameter locus).
     zeros : ndarray
         Finite transmission zeros of the loop (gain locus; empty for parameter loci).
@@ -100,9 +100,9 @@ class RootLocus:
     parameter_name, system_name : str
     state_names : tuple of str
     branch_names : tuple of str
-        Mode name of each branch at its start (``dutch_roll``, ``roll``, ``spiral``,
-        ``heading``, ``slosh``, ``servo``, ``washout``, ...), from
-        :func:`yawdamper.modes.mode_table` on the first system.
+        Mode name of each branch (``dutch_roll``, ``roll``, ``spiral``, ``heading``,
+        ``slosh``, ``servo``, ``washout``, ...) from :func:`yawdamper.modes.mode_table`:
+        of the open loop for a gain locus whose gains include 0, else of the first system.
     refined : bool
         True if adaptive refinement inserted points.
     """
@@ -155,11 +155,14 @@ def _match_steps(roots: np.ndarray) -> np.ndarray:
     n_pts, n = roots.shape
     if n_pts < 2:
         return np.zeros((0, n), dtype=int)
-    dist = np.abs(roots[1:, None, :] - roots[:-1, :, None])  # (n_pts-1, n_from, n_to)
+    re, im = roots.real, roots.imag
+    # squared distances (same argmin as the distance, cheaper than complex abs)
+    dist = np.square(re[1:, None, :] - re[:-1, :, None])
+    dist += np.square(im[1:, None, :] - im[:-1, :, None])  # (n_pts-1, n_from, n_to)
     nn = dist.argmin(axis=2)
     ok = (np.sort(nn, axis=1) == np.arange(n)).all(axis=1)
     for i in np.flatnonzero(~ok):
-        _, col = linear_sum_assignment(dist[i])
+        _, col = linear_sum_assignment(np.sqrt(dist[i]))
         nn[i] = col
     return nn
 
@@ -187,8 +190,15 @@ def track_branches(roots: np.ndarray, first_order: np.ndarray | None = None) -> 
     sigma = _match_steps(roots)
     order = np.empty((n_pts, n), dtype=int)
     order[0] = np.arange(n) if first_order is None else first_order
-    for i in range(n_pts - 1):
-        order[i + 1] = sigma[i][order[i]]
+    # the order only changes where a step is not the identity: compose there, repeat in between
+    moves = np.flatnonzero((sigma != np.arange(n)).any(axis=1))
+    cur = order[0]
+    last = 0
+    for i in moves:
+        order[last:i + 1] = cur
+        cur = sigma[i][cur]
+        last = i + 1
+    order[last:] = cur
     return np.take_along_axis(roots, order, axis=1)
 
 
@@ -425,11 +435,20 @@ def gain_locus(L: ct.StateSpace, gains: Sequence[float] | np.ndarray, *, refine:
         return RootLocus(k, ev, poles, zeros, asym, parameter_name, L.name or "", states,
                          tuple("mode" for _ in range(A.shape[0])), False, lambda x: stack(np.array([x]))[0])
     values, tracked, names, refined = _locus(stack, k, states, refine, refine_fraction, max_rounds, max_points)
-    # order the open-loop poles like the branches
-    first = np.linalg.eigvals(A)
-    _, col = linear_sum_assignment(np.abs(tracked[0][:, None] - first[None, :]))
-    return RootLocus(values, tracked, first[col] if k[0] != 0 else first[col], zeros, asym, parameter_name,
-                     L.name or "", states, names, refined, lambda x: stack(np.array([x]))[0])
+    evaluate = lambda x: stack(np.array([x]))[0]  # noqa: E731
+    if values.min() <= 0.0 <= values.max():
+        # branches named and started from the open-loop poles (k = 0), matched to the tracked
+        # row nearest to k = 0 through the exact roots there
+        i0 = int(np.argmin(np.abs(values)))
+        col = linear_sum_assignment(np.abs(tracked[i0][:, None] - poles[None, :]))[1]
+        start = poles[col]
+        order, mode_names = _branch_names(A, states, start)
+        names = tuple(mode_names[list(order).index(j)] for j in range(len(start)))
+    else:
+        col = linear_sum_assignment(np.abs(tracked[0][:, None] - poles[None, :]))[1]
+        start = poles[col]
+    return RootLocus(values, tracked, start, zeros, asym, parameter_name, L.name or "", states, names, refined,
+                     evaluate)
 
 
 # --------------------------------------------------------------------------- parameter locus

@@ -70,7 +70,7 @@ def plot_root_locus(locus: RootLocus, ax=None, *, markers: Sequence[float] = (),
     zetas : sequence of float or None
         Damping-ratio rays (None: no grid).
     label_branches : bool
-        Write the branch's mode letter (D, R, S, H, slosh, servo, W) at its start.
+        Write the branch's mode letter (D, R, S, H, slosh, servo, W) at its pole.
     color : str, optional
         One colour for every branch (default: by mode).
     linestyle, label : str
@@ -111,7 +111,7 @@ def plot_root_locus(locus: RootLocus, ax=None, *, markers: Sequence[float] = (),
     if label_branches:
         seen = set()
         for j, name in enumerate(locus.branch_names):
-            p = locus.roots[0, j]
+            p = locus.poles[j]
             key = (name, round(p.real, 6), round(abs(p.imag), 6))
             if p.imag < 0 or key in seen:
                 continue
