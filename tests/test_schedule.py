@@ -121,3 +121,22 @@ def test_shipped_designs_meet_their_recorded_outcome(path):
     des = load_design(path)
     ev = evaluate_envelope(PLANT, des, progress=False)
     assert ev.matches_expected, ev.summary()
+
+
+def test_plots_return_artists():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from yawdamper.design.envelope import fixity_map
+    from yawdamper.plots.schedule import plot_criterion_map, plot_gain_schedule
+    s = SCHED.schedule
+    fig, (a1, a2) = plt.subplots(1, 2)
+    try:
+        out = plot_gain_schedule(s, ax=a1, fixed=fixity_map(PLANT, s.fill, s.dihedral))
+        assert out["mesh"] is not None and out["boundary"] is not None
+        ev = evaluate_envelope(PLANT, SCHED, [0.25, 0.75], np.radians([-1.5, 2.2, 6.5]), progress=False)
+        out = plot_criterion_map(ev, "dutch_roll_zeta_omega", "value", ax=a2)
+        assert out["mesh"].get_array().size == 6 and out["boundary"] is not None
+        assert plot_criterion_map(ev, "spiral_T2", ax=a2)["colorbar"] is not None
+    finally:
+        plt.close(fig)
