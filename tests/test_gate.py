@@ -1,0 +1,109 @@
+"""The CI gate: exit codes and JUnit XML for a passing, a failing and a malformed design."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from yawdamper.report.cli import main
+from yawdamper.report.collect import CriterionOutcome, DesignRecord
+from yawdamper.report.gate import gate, write_junit
+
+from .test_report_support import FEW, PLANT, design_file
+
+
+def _record(name, statuses, expected=(), required=None):
+    crit = tuple(CriterionOutcome(n, s, value=0.05, threshold=0.08,
+                                  worst_point={"fill": 0.5, "dihedral_deg": 2.0},
+                                  required=True if required is None else required[i])
+                 for i, (n, s) in enumerate(statuses.items()))
+    return DesignRecord(name=name, file="", description="", formulation="consistent", damper={},
+                        expected={"outcome": "fail" if expected else "pass", "failures": list(expected)},
+                        sections={}, criteria=crit)
+
+
+def test_gate_logic_on_records():
+    ok = _record("ok", {"a": "pass", "b": "pass"})
+    bad = _record("bad", {"a": "pass", "b": "fail"}, expected=("b",))
+    na = _record("na", {"a": "pass", "b": "not_available"})
+    assert gate([ok]).exit_code == 0
+    assert gate([ok, bad]).exit_code == 1
+    assert gate([na]).exit_code == 1  # not available is never a pass
+    assert gate([ok, bad], check_expected=True).exit_code == 0  # bad fails exactly as recorded
+    assert gate([na], check_expected=True).exit_code == 1
+    # a criterion that is evaluated but not required is shown, not gated
+    info = _record("info", {"a": "pass", "lmi_spiral_decay": "fail"}, required=[True, False])
+    assert gate([info]).exit_code == 0 and info.failures == ()
+
+
+def test_junit_from_records(tmp_path):
+    ok = _record("ok", {"a": "pass", "b": "pass"})
+    bad = _record("bad <&>", {"a": "fail", "b": "fail"}, expected=("b",))
+    p = write_junit([ok, bad], tmp_path / "j.xml")
+    root = ET.parse(p).getroot()
+    assert root.tag == "testsuites" and root.get("tests") == "4" and root.get("failures") == "2"
+    suites = root.findall("testsuite")
+    assert [s.get("name") for s in suites] == ["ok", "bad <&>"]
+    fails = suites[1].findall("testcase/failure")
+    assert len(fails) == 2 and "fill=0.5" in fails[0].get("message")
+    # --check-expected: the recorded failure is skipped, the unexpected one still fails
+    root = ET.parse(write_junit([bad], tmp_path / "k.xml", check_expected=True)).getroot()
+    cases = {c.get("name"): c for c in root.iter("testcase")}
+    assert cases["a"].find("failure") is not None and cases["b"].find("skipped") is not None
+
+
+@pytest.fixture(scope="module")
+def designs(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("gate")
+    good = design_file(tmp, "good", name="good", criteria=FEW)
+    bad = design_file(tmp, "bad", name="bad", gain=-3.98, criteria=FEW,
+                      expected='expected_failures = ["closed_loop_stable", "dutch_roll_zeta"]')
+    broken = tmp / "broken.toml"
+    broken.write_text(good.read_text().replace('gain = { value = 3.98, unit = "s"',
+                                               'gain = { value = 3.98, unit = "furlong"'))
+    return tmp, good, bad, broken
+
+
+def _cases(path):
+    root = ET.parse(path).getroot()
+    return {(s.get("name"), c.get("name")): c for s in root.findall("testsuite") for c in s.findall("testcase")}
+
+
+def test_gate_passing_design(designs, capsys):
+    tmp, good, _, _ = designs
+    rc = main([str(PLANT), str(good), "--gate", "--quick", "--junit", str(tmp / "pass.xml"), "--no-progress"])
+    assert rc == 0, capsys.readouterr().err
+    cases = _cases(tmp / "pass.xml")
+    assert set(cases) == {("good", n) for n in FEW}  # one test case per design x criterion
+    assert all(c.find("failure") is None for c in cases.values())
+    assert "PASS good" in capsys.readouterr().out
+
+
+def test_gate_failing_design(designs, capsys):
+    tmp, good, bad, _ = designs
+    rc = main([str(PLANT), str(good), str(bad), "--gate", "--quick", "--junit", str(tmp / "fail.xml"),
+               "--no-progress"])
+    assert rc == 1
+    cases = _cases(tmp / "fail.xml")
+    assert len(cases) == 2 * len(FEW)
+    f = cases[("bad", "closed_loop_stable")].find("failure")
+    assert f is not None and "at fill=" in f.get("message") and "dihedral_deg=" in f.get("message")
+    assert cases[("bad", "roll_tau")].find("failure") is None
+    assert cases[("good", "closed_loop_stable")].find("failure") is None
+    # the same designs meet their recorded expectations
+    rc = main([str(PLANT), str(good), str(bad), "--check-expected", "--quick", "--junit",
+               str(tmp / "exp.xml"), "--no-progress"])
+    assert rc == 0
+    cases = _cases(tmp / "exp.xml")
+    assert cases[("bad", "closed_loop_stable")].find("skipped") is not None
+
+
+def test_gate_malformed_design(designs, capsys):
+    tmp, good, _, broken = designs
+    junit = tmp / "never.xml"
+    rc = main([str(PLANT), str(good), str(broken), "--gate", "--quick", "--junit", str(junit), "--no-progress"])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "broken.toml" in err and "damper.gain.unit" in err and "furlong" in err
+    assert not junit.exists()

@@ -1,0 +1,44 @@
+"""The ``design-report`` command: HTML, PDF and JSON reports and the CI gate.
+
+Layers: :mod:`.collect` runs the library and gathers its result objects into frozen
+design records (JSON-able data plus the raw results); :mod:`.figures` draws them once
+as SVG with the library's plot functions; :mod:`.html`, :mod:`.pdf` and
+:mod:`.json_out` render the same data; :mod:`.gate` decides pass/fail and writes JUnit
+XML; :mod:`.cli` is the thin command line (``main(argv) -> int``).
+
+API
+---
+collect_report, collect_design, ReportOptions, ReportRecord, DesignRecord, Section,
+CriterionOutcome, render_figures, render_html, render_pdf, to_json, write_outputs,
+gate, write_junit, main
+"""
+
+from .collect import (CRITERIA, CriterionOutcome, DesignRecord, ReportOptions, ReportRecord, Section,
+                      collect_design, collect_report)
+from .gate import GateResult, gate, write_junit
+
+__all__ = ["CRITERIA", "CriterionOutcome", "DesignRecord", "ReportOptions", "ReportRecord", "Section",
+           "collect_design", "collect_report", "GateResult", "gate", "write_junit", "main",
+           "render_figures", "render_html", "render_pdf", "to_json", "write_outputs"]
+
+
+def __getattr__(name: str):  # lazy: the writers import jinja2 / typst / matplotlib
+    if name == "main":
+        from .cli import main
+        return main
+    if name == "write_outputs":
+        from .cli import write_outputs
+        return write_outputs
+    if name == "render_figures":
+        from .figures import render_figures
+        return render_figures
+    if name == "render_html":
+        from .html import render_html
+        return render_html
+    if name == "render_pdf":
+        from .pdf import render_pdf
+        return render_pdf
+    if name == "to_json":
+        from .json_out import to_json
+        return to_json
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
