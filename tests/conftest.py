@@ -29,16 +29,28 @@ def plant_level(plant) -> yd.Plant:
     return yd.with_flight_path(plant, 0.0)
 
 
-def notes_case(plant_level: yd.Plant, length_ft: float, depth_ft: float) -> yd.Plant:
+def notes_case(plant_level: yd.Plant, length_ft: float, depth_ft: float, keep: str = "l0") -> yd.Plant:
     """The notes' re-computation case (notes-on-abzug-1996.md section 3).
 
     theta0 = alpha0 = 5.7 deg, one inboard pair of the given length along the 37-deg axis
-    and fuel depth at 3/4 full, l0 = -5 ft, zeta 0.5, eq. 14.  The box width is made
-    large enough for the capacity (width plays no part in the dynamics).
+    and fuel depth at 3/4 full, zeta 0.5, eq. 14, l0 = -5 ft for the 37-ft tank.  The box
+    width is made large enough for the capacity (width plays no part in the dynamics).
+
+    ``keep="l0"`` keeps l0 = -5 ft whatever the length (the tank is extended along the same
+    axis line); ``keep="x"`` keeps the fore-and-aft station of the 37-ft tank's centre while
+    the centre moves outboard (l0 becomes +3 ft for the 70-ft tank).  The notes do not say
+    which they did; their 70-ft consistent-model values match ``keep="x"``.
     """
-    dy = length_ft * math.cos(math.radians(37.0))
+    lam = math.radians(37.0)
+
+    def x_for(l0_ft: float, y_ft: float) -> float:
+        return (l0_ft - y_ft * math.sin(lam)) / math.cos(lam) * ft  # l0 = x cos(L) + y sin(L)
+
+    dy = length_ft * math.cos(lam)
+    y_c = 10.5 + 0.5 * dy
+    x_c = x_for(-5.0, y_c) if keep == "l0" else x_for(-5.0, 10.5 + 0.5 * 38.0 * math.cos(lam))
     return yd.with_tank(plant_level, "inboard_main", outboard_station=(10.5 + dy) * ft,
-                        height=depth_ft / 0.75 * ft, width=100.0)
+                        height=depth_ft / 0.75 * ft, width=100.0, x_centroid=x_c)
 
 
 @pytest.fixture(autouse=True)

@@ -57,17 +57,21 @@ def test_abzug1996_eq13_every_entry(plant):
 # value, because both the printed roots and the printed inputs are rounded (the depth is given to
 # two digits; 0.02 ft of depth moves the roots by about 0.001 1/s).
 NOTES_TABLE = [
-    # (length ft, depth ft, (published largest real root, tol), (published spiral, tol),
-    #  (consistent spiral, tol))
-    (38.0, 1.0, (0.049, 0.0015), (-0.089, 0.0015), (-0.022, 0.0015)),
-    (70.0, 0.54, (0.14, 0.015), None, (0.107, 0.0015)),
-    (70.0, 1.1, (0.10, 0.015), None, (0.045, 0.0015)),
+    # (length ft, depth ft, how the tank is lengthened, (published largest real root, tol),
+    #  (published spiral, tol), (consistent spiral, tol))
+    (38.0, 1.0, "l0", (0.049, 0.0015), (-0.089, 0.0015), (-0.022, 0.0015)),
+    (70.0, 0.54, "x", (0.14, 0.015), None, (0.107, 0.0015)),
+    (70.0, 1.1, "x", (0.10, 0.015), None, (0.045, 0.0015)),
+    # the same 70-ft tanks with l0 = -5 ft held: the published roots are within the printed
+    # digits as well; the consistent spiral moves by about 0.003 1/s (l0 enters its yaw coupling)
+    (70.0, 0.54, "l0", (0.14, 0.015), None, (0.1104, 0.0005)),
+    (70.0, 1.1, "l0", (0.10, 0.015), None, (0.0479, 0.0005)),
 ]
 
 
-@pytest.mark.parametrize("length,depth,pub,pub_spiral,cons", NOTES_TABLE)
-def test_notes_recomputation_table(plant_level, length, depth, pub, pub_spiral, cons):
-    p = notes_case(plant_level, length, depth)
+@pytest.mark.parametrize("length,depth,keep,pub,pub_spiral,cons", NOTES_TABLE)
+def test_notes_recomputation_table(plant_level, length, depth, keep, pub, pub_spiral, cons):
+    p = notes_case(plant_level, length, depth, keep)
     els = yd.slosh_elements(p, include_fixed=True)  # the notes use the linear model regardless of fixity
     rp = _real_roots(yd.lateral_model(p, "abzug1996", elements=els))
     rc = _real_roots(yd.lateral_model(p, "consistent", elements=els))

@@ -25,6 +25,12 @@ def test_shipped_plant_loads_in_si(plant):
     assert plant.flight.airspeed == pytest.approx(278 * ft)
     assert plant.flight.alpha == pytest.approx(math.radians(5.7))
     assert [t.name for t in plant.tanks] == ["inboard_main", "outboard_main", "center"]
+    # axis_offset (Abzug's l0) is converted to the tank centre's x on load
+    from yawdamper.lateral import abzug_angles
+
+    out = yd.with_fill(plant, 0.5, tanks=("outboard_main",))
+    el = [e for e in yd.slosh_elements(out, include_fixed=True) if e.tank == "outboard_main"][0]
+    assert abzug_angles(el, out)[2] == pytest.approx(15.2 * ft)
 
 
 def test_every_number_has_a_source_and_basis(plant):
@@ -34,12 +40,13 @@ def test_every_number_has_a_source_and_basis(plant):
         assert basis in BASES, key
 
 
-def test_axis_offset_gives_paper_l0(plant):
+def test_tank_position_gives_l0(plant):
     from yawdamper.lateral import abzug_angles
 
     el = yd.slosh_elements(plant)[0]
     lam, gam, l0 = abzug_angles(el, plant)
-    assert l0 == pytest.approx(-5 * ft)
+    # x_centroid 0 at y = 25.25 ft on a 37-deg axis: l0 = 25.25 sin(37 deg) = 15.2 ft
+    assert l0 == pytest.approx(25.25 * math.sin(math.radians(37)) * ft)
     assert lam == pytest.approx(math.radians(-37.0))  # right tank: the paper's angles are negative
     assert gam == pytest.approx(math.radians(-2.2))
 
