@@ -1,24 +1,425 @@
-"""Scalar fast path of the closed-loop RHS for a single run (pure-Python floats).
+"""Fast closed-loop RHS of the nonlinear model: one body of code for floats and batches.
 
-The same equations as :func:`yawdamper.nonlinear.model.airframe_rhs` and
-:func:`yawdamper.nonlinear.simulate.closed_loop_rhs`, written with ``math`` on floats:
-for one run the cost of a numpy call (about 1 us each, some 200 per evaluation)
-dominates, while this version needs one small ``numpy.linalg.solve``.  Tested equal
-to the batched RHS to round-off.
+The equations are those of :func:`yawdamper.nonlinear.model.airframe_rhs` (the
+reference, kept for linearization and tests) and
+:func:`yawdamper.nonlinear.simulate.closed_loop_rhs`, rearranged for speed:
+
+* **The sliding masses are eliminated by hand.**  The mass matrix is
+  ``[[A, B], [B^T, D]]`` with ``A`` the 6x6 rigid-body block, ``D = diag(m_k)`` and
+  column ``k`` of ``B`` equal to ``m_k b_k``, ``b_k = (u_k, c_k x u_k)`` (``r_k x u_k =
+  c_k x u_k`` because ``u_k x u_k = 0``, so ``b_k`` is constant).  The fuel rows give
+  ``eddot_k = a_k - b_k . nu`` with ``a_k`` the fuel's right-hand side per unit mass, and
+  the Schur complement (Golub & Van Loan 2013, sec. 3.2.10 and 4.2.6)
+  ``(A - sum m_k b_k b_k^T) nu = f - sum m_k b_k a_k`` leaves a 6x6 system for
+  ``nu = (vdot, wdot)``; ``sum m_k b_k b_k^T`` is precomputed.
+* **Constant parts are precomputed**: ``J(e) = J_0 + sum_k (e_k J_1k + e_k^2 J_2k)``
+  (parallel-axis theorem for ``r_k = c_k + e_k u_k``), aerodynamic products, the
+  trigonometry of alpha from ``(u, w)`` (``sin a = w / sqrt(u^2 + w^2)``) and the
+  triple products by the BAC-CAB rule.
+* **The 6x6 solve is straight-line Gaussian elimination without pivoting**
+  (:func:`unrolled_solver`).  The matrix is a mass matrix (symmetric positive definite)
+  plus the rank-one alpha-dot terms, which are small against its diagonal; LU without
+  pivoting exists and is stable for matrices whose symmetric part is positive definite
+  and dominates the skew part (Golub & Van Loan 2013, sec. 4.4.1).  It is tested
+  against ``numpy.linalg.solve``.
+
+The same body (:func:`_build_rhs`) runs on Python floats (a single run: the ``math``
+module, no numpy call per evaluation; a numpy call costs about 1 us, more than a
+float operation by 20 to 50 times) and on rows of shape ``(B,)`` of a batch stored
+as ``(nstates, B)`` (every operation is one vectorized call over the runs; see
+:mod:`yawdamper.nonlinear._batch`).  Both are tested equal to the reference RHS to
+round-off.
+
+References
+----------
+Golub, G. H. and Van Loan, C. F., *Matrix Computations*, 4th ed., Johns Hopkins, 2013.
+Hairer, E., Norsett, S. P. and Wanner, G., *Solving Ordinary Differential Equations I*,
+2nd ed., Springer, 1993, sec. II.1 (classical Runge-Kutta method).
 """
 
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
 from ..units import g0
 from .model import NonlinearModel
 
+# ----------------------------------------------------------------------------- solver
+
+
+def unrolled_solver(n: int):
+    """Straight-line Gaussian elimination without pivoting for an ``n x n`` system.
+
+    Python does not unroll loops, and for small ``n`` the loop and indexing overhead is
+    several times the arithmetic, so the elimination (Golub & Van Loan 2013,
+    alg. 3.2.1 with forward and back substitution, alg. 3.1.1-3.1.2) is generated once
+    as straight-line code.  It only uses ``+ - * /``, so the entries may be floats or
+    numpy arrays of a common shape (one system per element: a batch).
+
+    Parameters
+    ----------
+    n : int
+        System size.
+
+    Returns
+    -------
+    callable
+        ``solve(a, b) -> list`` with ``a`` the ``n*n`` entries in row-major order and
+        ``b`` the ``n`` right-hand sides; returns the ``n`` unknowns.  No pivoting: use
+        it only for matrices for which that is stable (see the module docstring).
+    """
+    a = [[f"a{i}_{j}" for j in range(n)] for i in range(n)]
+    lines = ["def solve(a, b):",
+             "    " + ", ".join(a[i][j] for i in range(n) for j in range(n)) + ", = a",
+             "    " + ", ".join(f"b{i}" for i in range(n)) + ", = b"]
+    for k in range(n):
+        lines.append(f"    d{k} = 1.0 / {a[k][k]}")
+        for i in range(k + 1, n):
+            lines.append(f"    l = {a[i][k]} * d{k}")
+            for j in range(k + 1, n):
+                lines.append(f"    {a[i][j]} = {a[i][j]} - l * {a[k][j]}")
+            lines.append(f"    b{i} = b{i} - l * b{k}")
+    for i in reversed(range(n)):
+        terms = "".join(f" - {a[i][j]} * x{j}" for j in range(i + 1, n))
+        lines.append(f"    x{i} = (b{i}{terms}) * d{i}")
+    lines.append("    return [" + ", ".join(f"x{i}" for i in range(n)) + "]")
+    ns: dict = {}
+    exec(compile("\n".join(lines), f"<unrolled_solver({n})>", "exec"), ns)  # generated, no input
+    return ns["solve"]
+
+
+solve6 = unrolled_solver(6)
+
+# ----------------------------------------------------------------------------- ops
+
+
+def _where_scalar(c, a, b):
+    return a if c else b
+
+
+#: Elementwise operations on floats (single run).
+SCALAR_OPS = SimpleNamespace(sin=math.sin, cos=math.cos, sqrt=math.sqrt, atan2=math.atan2, asin=math.asin,
+                             maximum=max, minimum=min, where=_where_scalar)
+#: Elementwise operations on arrays (batch).
+ARRAY_OPS = SimpleNamespace(sin=np.sin, cos=np.cos, sqrt=np.sqrt, atan2=np.arctan2, asin=np.arcsin,
+                            maximum=np.maximum, minimum=np.minimum, where=np.where)
+
+
+def _stop_scalar(lam):
+    def stop(e, ed, ks, trav):
+        ae = abs(e)
+        if not ae > trav:
+            return 0.0
+        s = 1.0 if e > 0 else -1.0
+        mag = ks * (ae - trav) * (1.0 + lam * s * ed) if lam else ks * (ae - trav)
+        return -s * mag if mag > 0 else 0.0
+    return stop
+
+
+def _stop_array(lam):
+    def stop(e, ed, ks, trav):
+        s = np.sign(e)
+        mag = ks * np.maximum(np.abs(e) - trav, 0.0)
+        if lam:
+            mag = mag * (1.0 + lam * s * ed)
+        return -s * np.maximum(mag, 0.0)
+    return stop
+
+
+# ----------------------------------------------------------------------------- constants
+
+_JIDX = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+
+
+def _per_run(a, B: int | None):
+    """Per-run parameter: float for a single run (run 0) or when uniform, else ``(B,)`` array."""
+    a = np.asarray(a, float)
+    if B is None:
+        return float(a[0])
+    a = np.broadcast_to(a, (B,))
+    if np.all(a == a[0]):
+        return float(a[0])
+    return np.ascontiguousarray(a)
+
+
+def prepare(model: NonlinearModel, batch: bool = False) -> SimpleNamespace:
+    """Constants of the fast RHS, folded once per model.
+
+    Parameters
+    ----------
+    model : NonlinearModel
+    batch : bool
+        False: run 0 as Python floats.  True: every per-run parameter as a float when it
+        is the same in every run, else a contiguous ``(B,)`` array.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``elements`` (one tuple per sliding mass), ``S0`` (36 entries of the constant
+        part of the Schur complement, ``J_0`` included), aerodynamic and loop constants.
+    """
+    A, opt = model.aero, model.options
+    N = model.n_elements
+    B = model.batch if batch else None
+    m = float(A["mass"])
+    Bb = model.batch
+    J_r = np.broadcast_to(model.J_r, (Bb, 3, 3))
+    omega = np.broadcast_to(model.omega, (Bb, N))
+    zeta = np.broadcast_to(model.zeta, (Bb, N))
+    e0 = np.broadcast_to(model.e0, (Bb, N))
+    ks = np.broadcast_to(model.k_stop, (Bb, N))
+    # J_0 = J_r + sum m_k [(c.c) E - c c^T] (fuel at the tank centres)
+    J0 = J_r.copy()
+    els = []
+    Sfix = np.zeros((6, 6))
+    Sfix[0, 0] = Sfix[1, 1] = Sfix[2, 2] = m
+    for k in range(N):
+        mk = float(model.mk[k])
+        u = np.asarray(model.axis[k], float)
+        c = np.asarray(model.centre[k], float)
+        J0 = J0 + mk * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
+        J1 = mk * (2.0 * np.dot(c, u) * np.eye(3) - np.outer(c, u) - np.outer(u, c))
+        J2 = mk * (np.dot(u, u) * np.eye(3) - np.outer(u, u))
+        b = np.concatenate([u, np.cross(c, u)])
+        Sfix -= mk * np.outer(b, b)
+        els.append(dict(
+            mk=mk, u=tuple(float(v) for v in u), c=tuple(float(v) for v in c), cu=float(np.dot(c, u)),
+            uu=float(np.dot(u, u)), b=tuple(float(v) for v in b), mb=tuple(float(v) for v in mk * b),
+            J1=tuple(float(J1[i, j]) for i, j in _JIDX), J2=tuple(float(J2[i, j]) for i, j in _JIDX),
+            om2=_per_run(omega[:, k] ** 2, B),
+            c2=_per_run(2.0 * zeta[:, k] * omega[:, k], B) if opt.slosh_damping else 0.0,
+            e0=_per_run(e0[:, k], B), ks=_per_run(ks[:, k], B), trav=float(model.travel[k])))
+    S0: list = [float(v) for v in Sfix.ravel()]
+    for i in range(3):
+        for j in range(3):
+            S0[(3 + i) * 6 + 3 + j] = S0[(3 + i) * 6 + 3 + j] + _per_run(J0[:, i, j], B)
+    wo = np.broadcast_to(model.washout, (Bb,))
+    T = model.thrust if opt.thrust else 0.0
+    a_s = A["a_sound"]
+    return SimpleNamespace(
+        N=N, m=m, elements=els, S0=S0, J0=[_per_run(J0[:, i, j], B) for i, j in _JIDX],
+        aero=opt.aero, stops=opt.stops != "none", lam=float(opt.stop_damping),
+        qS_k=0.5 * A["rho"] * A["S"], b=A["b"], c=A["c"], alpha0=A["alpha0"], stab=bool(A["stability"]),
+        inv_a=1.0 / a_s if math.isfinite(a_s) else 0.0, mach=math.isfinite(a_s), M0=A["mach0"],
+        CL0=A["CL0"] + A["CLde"] * model.elevator, CD0=A["CD0"], Cm0=A["Cm0"] + A["Cmde"] * model.elevator,
+        CLa=A["CLa"], CDa=A["CDa"], Cma=A["Cma"], CLad=A["CLad"], Cmad=A["Cmad"], CLq=A["CLq"],
+        Cmq=A["Cmq"], CLM=A["CLM"], CDM=A["CDM"], CmM=A["CmM"],
+        CYb=A["CYb"], CYp=A["CYp"], CYr=A["CYr"], CYda=A["CYda"], CYdr=A["CYdr"],
+        Clb=A["Clb"], Clp=A["Clp"], Clr=A["Clr"], Clda=A["Clda"], Cldr=A["Cldr"],
+        Cnb=A["Cnb"], Cnp=A["Cnp"], Cnr=A["Cnr"], Cnda=A["Cnda"], Cndr=A["Cndr"],
+        Tx=T * math.cos(A["iT"]), Tz=-T * math.sin(A["iT"]), TM=A["zT"] * T * math.cos(A["iT"]),
+        K=_per_run(model.gain, B), wo=_per_run(wo, B), wo_on=_per_run((wo > 0).astype(float), B),
+        wn2=model.servo_wn * model.servo_wn, c_servo=2.0 * model.servo_zeta * model.servo_wn,
+        P=model.position_limit, R=model.rate_limit)
+
+
+# ----------------------------------------------------------------------------- RHS
+
+
+def _build_rhs(C: SimpleNamespace, ops: SimpleNamespace, stop):
+    """The closed-loop RHS ``f(x, da, drp) -> list`` over floats or batch rows.
+
+    ``x[i]`` is state ``i`` (a float, or a ``(B,)`` row); returns the ``nstates``
+    derivatives in the same kind.  Equations as the module docstring; cited where used.
+    """
+    sin, cos, sqrt, asin = ops.sin, ops.cos, ops.sqrt, ops.asin
+    atan2, maximum, minimum, where = ops.atan2, ops.maximum, ops.minimum, ops.where
+    N, m, S0 = C.N, C.m, C.S0
+    j11_0, j12_0, j13_0, j22_0, j23_0, j33_0 = C.J0
+    na = 12 + 2 * N
+    EL = [(12 + k, 12 + N + k, e["mk"], *e["u"], *e["c"], e["cu"], e["uu"], *e["mb"], e["b"],
+           *e["J1"], *e["J2"], e["om2"], e["c2"], e["e0"], e["ks"], e["trav"])
+          for k, e in enumerate(C.elements)]
+    aero, stab, mach, stops = C.aero, C.stab, C.mach, C.stops
+    qS_k, bspan, cbar, alpha0, inv_a, M0 = C.qS_k, C.b, C.c, C.alpha0, C.inv_a, C.M0
+    CL0, CD0, Cm0, CLa, CDa, Cma = C.CL0, C.CD0, C.Cm0, C.CLa, C.CDa, C.Cma
+    CLad, Cmad, CLq, Cmq, CLM, CDM, CmM = C.CLad, C.Cmad, C.CLq, C.Cmq, C.CLM, C.CDM, C.CmM
+    CYb, CYp, CYr, CYda, CYdr = C.CYb, C.CYp, C.CYr, C.CYda, C.CYdr
+    Clb, Clp, Clr, Clda, Cldr = C.Clb, C.Clp, C.Clr, C.Clda, C.Cldr
+    Cnb, Cnp, Cnr, Cnda, Cndr = C.Cnb, C.Cnp, C.Cnr, C.Cnda, C.Cndr
+    Tx, Tz, TM = C.Tx, C.Tz, C.TM
+    K, wo, wo_on, wn2, c_servo, P, R = C.K, C.wo, C.wo_on, C.wn2, C.c_servo, C.P, C.R
+    half_b, half_c, bqS, cqS = 0.5 * bspan, 0.5 * cbar, bspan, cbar
+    solve = solve6
+    if stop is None:
+        stop = _stop_array(C.lam) if ops is ARRAY_OPS else _stop_scalar(C.lam)
+
+    def f(x, da, drp):
+        u, v, w, p, q, r, phi, th, psi = x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8]
+        dr, rate, xwo = x[na], x[na + 1], x[na + 2]
+        # loop: washout, servo with rate then position limit (simulate.py docstring)
+        r_wo = r - wo * xwo
+        cmd = K * r_wo + drp
+        dr_dot = minimum(maximum(rate, -R), R)
+        dr_dot = where(((dr >= P) & (dr_dot > 0)) | ((dr <= -P) & (dr_dot < 0)), 0.0, dr_dot)
+        dr_in = minimum(maximum(dr, -P), P)
+        sph, cph, sth, cth = sin(phi), cos(phi), sin(th), cos(th)
+        gx, gy, gz = -g0 * sth, g0 * sph * cth, g0 * cph * cth  # gravity in body axes
+        wxv0, wxv1, wxv2 = q * w - r * v, r * u - p * w, p * v - q * u
+        h0, h1, h2 = gx - wxv0, gy - wxv1, gz - wxv2  # g - w x v
+        S = list(S0)
+        if aero:
+            uw2 = u * u + w * w
+            Vt = sqrt(uw2 + v * v)
+            iV = 1.0 / Vt
+            al = atan2(w, u)
+            be = asin(v * iV)
+            iuw = 1.0 / sqrt(uw2)
+            sa, ca = w * iuw, u * iuw  # sin and cos of alpha = atan2(w, u)
+            qS = qS_k * Vt * Vt
+            kq = half_c * iV
+            dM = Vt * inv_a - M0 if mach else 0.0
+            dal = al - alpha0
+            # CR-2144 Table IX-2 derivatives, linear about the data point (model.py)
+            CL = CL0 + CLa * dal + CLq * q * kq + CLM * dM
+            CD = CD0 + CDa * dal + CDM * dM
+            Cm = Cm0 + Cma * dal + Cmq * q * kq + CmM * dM
+            kb = half_b * iV
+            if stab:
+                ps, rs = p * ca + r * sa, r * ca - p * sa
+            else:
+                ps, rs = p, r
+            CY = CYb * be + (CYp * ps + CYr * rs) * kb + CYda * da + CYdr * dr_in
+            Cls = Clb * be + (Clp * ps + Clr * rs) * kb + Clda * da + Cldr * dr_in
+            Cns = Cnb * be + (Cnp * ps + Cnr * rs) * kb + Cnda * da + Cndr * dr_in
+            if stab:  # stability -> body axes (CR-2144 App. A)
+                Cl, Cn = Cls * ca - Cns * sa, Cns * ca + Cls * sa
+            else:
+                Cl, Cn = Cls, Cns
+            Fx = qS * (CL * sa - CD * ca) + Tx
+            Fy = qS * CY
+            Fz = Tz - qS * (CL * ca + CD * sa)
+            Lm, Mm, Nm = qS * bqS * Cl, qS * cqS * Cm + TM, qS * bqS * Cn
+            # alpha-dot terms on the left, alphadot = (u wdot - w udot) / (u^2 + w^2)
+            kL = qS * CLad * kq
+            kM = qS * cqS * Cmad * kq
+            iuw2 = 1.0 / uw2
+            dud, dwd = -w * iuw2, u * iuw2
+            kLs, kLc = kL * sa, kL * ca
+            S[0] = S[0] - kLs * dud
+            S[2] = S[2] - kLs * dwd
+            S[12] = S[12] + kLc * dud
+            S[14] = S[14] + kLc * dwd
+            S[24] = S[24] - kM * dud
+            S[26] = S[26] - kM * dwd
+        else:
+            Fx, Fy, Fz, Lm, Mm, Nm = Tx, 0.0, Tz, 0.0, TM, 0.0
+        # fuel: first moment about O, J(e), Coriolis sums, per-unit-mass RHS a_k
+        ww = p * p + q * q + r * r
+        cmx = cmy = cmz = 0.0
+        d11 = d12 = d13 = d22 = d23 = d33 = 0.0
+        Tvx = Tvy = Tvz = 0.0  # sum m edot u
+        sig = 0.0  # sum m edot (r . u)
+        tax = tay = taz = 0.0  # sum m edot (w . r) u
+        f0 = Fx + m * h0
+        f1 = Fy + m * h1
+        f2 = Fz + m * h2
+        f3, f4, f5 = Lm, Mm, Nm
+        acc = []
+        for (ie, ied, mk, ux, uy, uz, ccx, ccy, ccz, cu, uu, mb0, mb1, mb2, mb3, mb4, mb5, _b,
+             J1a, J1b, J1c, J1d, J1e, J1f, J2a, J2b, J2c, J2d, J2e, J2f, om2, c2, e0, ks, trav) in EL:
+            e, ed = x[ie], x[ied]
+            de = mk * (e - e0)
+            cmx = cmx + de * ux
+            cmy = cmy + de * uy
+            cmz = cmz + de * uz
+            e2 = e * e
+            d11 = d11 + e * J1a + e2 * J2a
+            d12 = d12 + e * J1b + e2 * J2b
+            d13 = d13 + e * J1c + e2 * J2c
+            d22 = d22 + e * J1d + e2 * J2d
+            d23 = d23 + e * J1e + e2 * J2e
+            d33 = d33 + e * J1f + e2 * J2f
+            med = mk * ed
+            Tvx = Tvx + med * ux
+            Tvy = Tvy + med * uy
+            Tvz = Tvz + med * uz
+            wu = p * ux + q * uy + r * uz
+            wr = p * ccx + q * ccy + r * ccz + e * wu  # w . r_k
+            ur = cu + e * uu  # u . r_k
+            sig = sig + med * ur
+            mw = med * wr
+            tax = tax + mw * ux
+            tay = tay + mw * uy
+            taz = taz + mw * uz
+            # Abzug 1996 eq. 5 generalized: u.(g - w x v) - u.(w x (w x r)) - spring, damper, stop
+            a = (ux * h0 + uy * h1 + uz * h2 - (wu * wr - ww * ur) - om2 * e - c2 * ed)
+            if stops:
+                a = a + stop(e, ed, ks, trav)
+            acc.append(a)
+            f0 = f0 - mb0 * a
+            f1 = f1 - mb1 * a
+            f2 = f2 - mb2 * a
+            f3 = f3 - mb3 * a
+            f4 = f4 - mb4 * a
+            f5 = f5 - mb5 * a
+        j11, j12, j13 = j11_0 + d11, j12_0 + d12, j13_0 + d13
+        j22, j23, j33 = j22_0 + d22, j23_0 + d23, j33_0 + d33
+        wc = p * cmx + q * cmy + r * cmz
+        Jwx = j11 * p + j12 * q + j13 * r
+        Jwy = j12 * p + j22 * q + j23 * r
+        Jwz = j13 * p + j23 * q + j33 * r
+        # translation: - w x (w x c) - 2 w x sum m edot u
+        f0 = f0 - (p * wc - cmx * ww) - 2.0 * (q * Tvz - r * Tvy)
+        f1 = f1 - (q * wc - cmy * ww) - 2.0 * (r * Tvx - p * Tvz)
+        f2 = f2 - (r * wc - cmz * ww) - 2.0 * (p * Tvy - q * Tvx)
+        # rotation: c x (g - w x v) - w x J w - 2 sum m edot r x (w x u)
+        f3 = f3 + (cmy * h2 - cmz * h1) - (q * Jwz - r * Jwy) - 2.0 * (sig * p - tax)
+        f4 = f4 + (cmz * h0 - cmx * h2) - (r * Jwx - p * Jwz) - 2.0 * (sig * q - tay)
+        f5 = f5 + (cmx * h1 - cmy * h0) - (p * Jwy - q * Jwx) - 2.0 * (sig * r - taz)
+        # Schur complement: J(e) and the first-moment coupling (wdot x c, c x vdot)
+        S[21] = S[21] + d11
+        S[22] = S[22] + d12
+        S[23] = S[23] + d13
+        S[27] = S[27] + d12
+        S[28] = S[28] + d22
+        S[29] = S[29] + d23
+        S[33] = S[33] + d13
+        S[34] = S[34] + d23
+        S[35] = S[35] + d33
+        S[4] = S[4] + cmz
+        S[5] = S[5] - cmy
+        S[9] = S[9] - cmz
+        S[11] = S[11] + cmx
+        S[15] = S[15] + cmy
+        S[16] = S[16] - cmx
+        S[19] = S[19] - cmz
+        S[20] = S[20] + cmy
+        S[24] = S[24] + cmz
+        S[26] = S[26] - cmx
+        S[30] = S[30] - cmy
+        S[31] = S[31] + cmx
+        nu = solve(S, (f0, f1, f2, f3, f4, f5))
+        n0, n1, n2, n3, n4, n5 = nu
+        # Euler 3-2-1 rates and NED position rate (Stevens & Lewis 2003, eqs. 1.4-4, 1.4-5)
+        icth = 1.0 / cth
+        qs_rc = q * sph + r * cph
+        sps, cps = sin(psi), cos(psi)
+        sphsth, cphsth = sph * sth, cph * sth
+        nu.append(p + qs_rc * sth * icth)
+        nu.append(q * cph - r * sph)
+        nu.append(qs_rc * icth)
+        nu.append(cth * cps * u + (sphsth * cps - cph * sps) * v + (cphsth * cps + sph * sps) * w)
+        nu.append(cth * sps * u + (sphsth * sps + cph * cps) * v + (cphsth * sps - sph * cps) * w)
+        nu.append(-sth * u + sph * cth * v + cph * cth * w)
+        for el in EL:
+            nu.append(x[el[1]])
+        for el, a in zip(EL, acc):
+            b = el[17]
+            nu.append(a - (b[0] * n0 + b[1] * n1 + b[2] * n2 + b[3] * n3 + b[4] * n4 + b[5] * n5))
+        nu.append(dr_dot)
+        nu.append(wn2 * (cmd - dr) - c_servo * rate)
+        nu.append(wo_on * r_wo)
+        return nu
+
+    return f
+
 
 def make_rhs(model: NonlinearModel):
-    """Return ``f(x, delta_a, delta_r_pilot) -> list`` for run 0 of ``model``.
+    """Return ``f(x, delta_a, delta_r_pilot) -> list`` for run 0 of ``model`` (floats).
 
     Parameters
     ----------
@@ -27,202 +428,82 @@ def make_rhs(model: NonlinearModel):
     Returns
     -------
     callable
-        ``f(x, da, drp)`` with ``x`` a sequence of floats (full closed-loop state).
+        ``f(x, da, drp)`` with ``x`` a sequence of floats (full closed-loop state); the
+        derivatives as a list of floats.
     """
-    A, opt = model.aero, model.options
-    N = model.n_elements
-    na = 12 + 2 * N
-    m = A["mass"]
-    mk = [float(v) for v in model.mk]
-    U = [tuple(float(c) for c in u) for u in model.axis]
-    C = [tuple(float(c) for c in c_) for c_ in model.centre]
-    om2 = [float(w) ** 2 for w in model.omega[0]]
-    c2 = [2.0 * float(z) * float(w) if opt.slosh_damping else 0.0 for z, w in zip(model.zeta[0], model.omega[0])]
-    e0 = [float(v) for v in model.e0[0]]
-    trav = [float(v) for v in model.travel]
-    ks = [float(v) for v in model.k_stop[0]]
-    lam = opt.stop_damping
-    stops = opt.stops != "none"
-    Jr = model.J_r[0]
-    J11, J12, J13, J22, J23, J33 = (float(Jr[0, 0]), float(Jr[0, 1]), float(Jr[0, 2]), float(Jr[1, 1]),
-                                    float(Jr[1, 2]), float(Jr[2, 2]))
-    aero, thrust_on = opt.aero, opt.thrust
-    rho, S, b, c = A["rho"], A["S"], A["b"], A["c"]
-    alpha0, stab = A["alpha0"], A["stability"]
-    a_s, M0 = A["a_sound"], A["mach0"]
-    mach = math.isfinite(a_s)
-    CL0, CD0, Cm0, CLa, CDa, Cma = A["CL0"], A["CD0"], A["Cm0"], A["CLa"], A["CDa"], A["Cma"]
-    CLad, Cmad, CLq, Cmq, CLM, CDM, CmM = A["CLad"], A["Cmad"], A["CLq"], A["Cmq"], A["CLM"], A["CDM"], A["CmM"]
-    CLde_de = A["CLde"] * model.elevator
-    Cmde_de = A["Cmde"] * model.elevator
-    CYb, CYp, CYr, CYda, CYdr = A["CYb"], A["CYp"], A["CYr"], A["CYda"], A["CYdr"]
-    Clb, Clp, Clr, Clda, Cldr = A["Clb"], A["Clp"], A["Clr"], A["Clda"], A["Cldr"]
-    Cnb, Cnp, Cnr, Cnda, Cndr = A["Cnb"], A["Cnp"], A["Cnr"], A["Cnda"], A["Cndr"]
-    T = model.thrust if thrust_on else 0.0
-    Tx, Tz, TM = T * math.cos(A["iT"]), -T * math.sin(A["iT"]), A["zT"] * T * math.cos(A["iT"])
-    K, wo = float(model.gain[0]), float(model.washout[0])
-    wn, zs, P, R = model.servo_wn, model.servo_zeta, model.position_limit, model.rate_limit
-    n = 6 + N
-    solve = np.linalg.solve
-    rng = range(N)
+    return _build_rhs(prepare(model, batch=False), SCALAR_OPS, None)
 
-    def f(x, da, drp):
-        u, v, w, p, q, r, phi, th, psi = x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8]
-        dr, rate, xwo = x[na], x[na + 1], x[na + 2]
-        r_wo = r - wo * xwo
-        cmd = K * r_wo + drp
-        dr_dot = R if rate > R else (-R if rate < -R else rate)
-        if (dr >= P and dr_dot > 0) or (dr <= -P and dr_dot < 0):
-            dr_dot = 0.0
-        dr_in = P if dr > P else (-P if dr < -P else dr)
-        sph, cph, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
-        gx, gy, gz = -g0 * sth, g0 * sph * cth, g0 * cph * cth
-        M = [[0.0] * n for _ in range(n)]
-        Fx = Fy = Fz = Lm = Mm = Nm = 0.0
-        if aero:
-            uw2 = u * u + w * w
-            Vt = math.sqrt(uw2 + v * v)
-            al = math.atan2(w, u)
-            be = math.asin(v / Vt)
-            sa, ca = math.sin(al), math.cos(al)
-            qS = 0.5 * rho * Vt * Vt * S
-            kq = c / (2.0 * Vt)
-            dM = Vt / a_s - M0 if mach else 0.0
-            dal = al - alpha0
-            CL = CL0 + CLa * dal + CLq * q * kq + CLde_de + CLM * dM
-            CD = CD0 + CDa * dal + CDM * dM
-            Cm = Cm0 + Cma * dal + Cmq * q * kq + Cmde_de + CmM * dM
-            kb = b / (2.0 * Vt)
-            if stab:
-                ps, rs = p * ca + r * sa, -p * sa + r * ca
-            else:
-                ps, rs = p, r
-            CY = CYb * be + (CYp * ps + CYr * rs) * kb + CYda * da + CYdr * dr_in
-            Cls = Clb * be + (Clp * ps + Clr * rs) * kb + Clda * da + Cldr * dr_in
-            Cns = Cnb * be + (Cnp * ps + Cnr * rs) * kb + Cnda * da + Cndr * dr_in
-            if stab:
-                Cl, Cn = Cls * ca - Cns * sa, Cns * ca + Cls * sa
-            else:
-                Cl, Cn = Cls, Cns
-            Fx, Fy, Fz = qS * (CL * sa - CD * ca), qS * CY, qS * (-CL * ca - CD * sa)
-            Lm, Mm, Nm = qS * b * Cl, qS * c * Cm, qS * b * Cn
-            kL = qS * CLad * kq
-            kM = qS * c * Cmad * kq
-            dud, dwd = -w / uw2, u / uw2
-            M[0][0] -= kL * sa * dud
-            M[0][2] -= kL * sa * dwd
-            M[2][0] += kL * ca * dud
-            M[2][2] += kL * ca * dwd
-            M[4][0] -= kM * dud
-            M[4][2] -= kM * dwd
-        Fx += Tx
-        Fz += Tz
-        Mm += TM
-        # first moment, inertia J(e)
-        cx = cy = cz = 0.0
-        j11, j12, j13, j22, j23, j33 = J11, J12, J13, J22, J23, J33
-        wxv = (q * w - r * v, r * u - p * w, p * v - q * u)
-        fk = [0.0] * N
-        tx = ty = tz = 0.0  # -2 sum m edot (w x u)
-        sx = sy = sz = 0.0  # -2 sum m edot r x (w x u)
-        for k in rng:
-            e, ed = x[12 + k], x[12 + N + k]
-            ux, uy, uz = U[k]
-            mkk = mk[k]
-            rx, ry, rz = C[k][0] + e * ux, C[k][1] + e * uy, C[k][2] + e * uz
-            de_ = mkk * (e - e0[k])
-            cx += de_ * ux
-            cy += de_ * uy
-            cz += de_ * uz
-            rr = rx * rx + ry * ry + rz * rz
-            j11 += mkk * (rr - rx * rx)
-            j22 += mkk * (rr - ry * ry)
-            j33 += mkk * (rr - rz * rz)
-            j12 -= mkk * rx * ry
-            j13 -= mkk * rx * rz
-            j23 -= mkk * ry * rz
-            ax_, ay_, az_ = ry * uz - rz * uy, rz * ux - rx * uz, rx * uy - ry * ux  # r x u
-            j = 6 + k
-            M[0][j] = M[j][0] = mkk * ux
-            M[1][j] = M[j][1] = mkk * uy
-            M[2][j] = M[j][2] = mkk * uz
-            M[3][j] = M[j][3] = mkk * ax_
-            M[4][j] = M[j][4] = mkk * ay_
-            M[5][j] = M[j][5] = mkk * az_
-            M[j][j] = mkk
-            wux, wuy, wuz = q * uz - r * uy, r * ux - p * uz, p * uy - q * ux
-            k2 = -2.0 * mkk * ed
-            tx += k2 * wux
-            ty += k2 * wuy
-            tz += k2 * wuz
-            sx += k2 * (ry * wuz - rz * wuy)
-            sy += k2 * (rz * wux - rx * wuz)
-            sz += k2 * (rx * wuy - ry * wux)
-            wrx, wry, wrz = q * rz - r * ry, r * rx - p * rz, p * ry - q * rx
-            wwx, wwy, wwz = q * wrz - r * wry, r * wrx - p * wrz, p * wry - q * wrx
-            fs = 0.0
-            if stops:
-                ae = abs(e)
-                if ae > trav[k]:
-                    s = 1.0 if e > 0 else -1.0
-                    mag = ks[k] * (ae - trav[k]) * (1.0 + lam * s * ed)
-                    fs = -s * mag if mag > 0 else 0.0
-            fk[k] = mkk * (ux * gx + uy * gy + uz * gz - om2[k] * e - c2[k] * ed + fs
-                           - (ux * wxv[0] + uy * wxv[1] + uz * wxv[2]) - (ux * wwx + uy * wwy + uz * wwz))
-        M[0][0] += m
-        M[1][1] += m
-        M[2][2] += m
-        # wdot x c = -S(c) wdot in the translation rows; S(c) vdot in the rotation rows
-        M[0][4] += cz
-        M[0][5] -= cy
-        M[1][3] -= cz
-        M[1][5] += cx
-        M[2][3] += cy
-        M[2][4] -= cx
-        M[3][1] -= cz
-        M[3][2] += cy
-        M[4][0] += cz
-        M[4][2] -= cx
-        M[5][0] -= cy
-        M[5][1] += cx
-        M[3][3] += j11
-        M[3][4] += j12
-        M[3][5] += j13
-        M[4][3] += j12
-        M[4][4] += j22
-        M[4][5] += j23
-        M[5][3] += j13
-        M[5][4] += j23
-        M[5][5] += j33
-        wcx, wcy, wcz = q * cz - r * cy, r * cx - p * cz, p * cy - q * cx
-        wwcx, wwcy, wwcz = q * wcz - r * wcy, r * wcx - p * wcz, p * wcy - q * wcx
-        Jwx = j11 * p + j12 * q + j13 * r
-        Jwy = j12 * p + j22 * q + j23 * r
-        Jwz = j13 * p + j23 * q + j33 * r
-        rhs = [Fx + m * gx - m * wxv[0] - wwcx + tx,
-               Fy + m * gy - m * wxv[1] - wwcy + ty,
-               Fz + m * gz - m * wxv[2] - wwcz + tz,
-               Lm + (cy * gz - cz * gy) - (q * Jwz - r * Jwy) - (cy * wxv[2] - cz * wxv[1]) + sx,
-               Mm + (cz * gx - cx * gz) - (r * Jwx - p * Jwz) - (cz * wxv[0] - cx * wxv[2]) + sy,
-               Nm + (cx * gy - cy * gx) - (p * Jwy - q * Jwx) - (cx * wxv[1] - cy * wxv[0]) + sz] + fk
-        nu = solve(M, rhs).tolist()
-        tth = sth / cth
-        qs_rc = q * sph + r * cph
-        sps, cps = math.sin(psi), math.cos(psi)
-        out = nu[0:6] + [p + qs_rc * tth, q * cph - r * sph, qs_rc / cth,
-                         cth * cps * u + (sph * sth * cps - cph * sps) * v + (cph * sth * cps + sph * sps) * w,
-                         cth * sps * u + (sph * sth * sps + cph * cps) * v + (cph * sth * sps - sph * cps) * w,
-                         -sth * u + sph * cth * v + cph * cth * w]
-        out += x[12 + N:12 + 2 * N]
-        out += nu[6:]
-        out += [dr_dot, wn * wn * (cmd - dr) - 2.0 * zs * wn * rate, r_wo if wo > 0 else 0.0]
-        return out
 
-    return f
+def make_batch_rhs(model: NonlinearModel):
+    """Return ``f(X, delta_a, delta_r_pilot) -> list`` over the runs of a batch model.
+
+    Parameters
+    ----------
+    model : NonlinearModel
+        Batch of ``B`` runs.
+
+    Returns
+    -------
+    callable
+        ``f(X, da, drp)`` with ``X`` of shape ``(nstates, B)`` (state-major: every row
+        contiguous), ``da, drp`` floats or ``(B,)``; returns ``nstates`` rows (``(B,)``
+        arrays or floats where a derivative does not depend on the run).
+    """
+    return _build_rhs(prepare(model, batch=True), ARRAY_OPS, None)
+
+
+# ----------------------------------------------------------------------------- RK4
+
+
+def input_samples(schedules, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Aileron and pilot-rudder inputs of ``schedules`` at the times ``t`` [rad].
+
+    Parameters
+    ----------
+    schedules : tuple of InputSchedule
+    t : ndarray
+
+    Returns
+    -------
+    delta_a, delta_r_pilot : ndarray, shape of ``t``
+    """
+    da = np.zeros_like(t, dtype=float)
+    dr = np.zeros_like(t, dtype=float)
+    for s in schedules:
+        if s.channel == "delta_a":
+            da = da + s(t)
+        else:
+            dr = dr + s(t)
+    return da, dr
+
+
+def stage_inputs(schedules, nsteps: int, dt: float):
+    """Inputs at the RK4 stage times ``t_i``, ``t_i + dt/2``, ``t_i + dt`` of every step.
+
+    ``t_i = i dt`` as in :func:`yawdamper.nonlinear.simulate.integrate`, evaluated in
+    three vectorized calls instead of three per step.
+
+    Parameters
+    ----------
+    schedules : tuple of InputSchedule
+    nsteps : int
+    dt : float
+
+    Returns
+    -------
+    tuple of 6 lists of float
+        ``da(t_i), drp(t_i), da(t_i + dt/2), drp(t_i + dt/2), da(t_i + dt), drp(t_i + dt)``.
+    """
+    t = np.arange(nsteps) * dt
+    out = []
+    for tt in (t, t + 0.5 * dt, t + dt):
+        da, dr = input_samples(schedules, tt)
+        out += [da.tolist(), dr.tolist()]
+    return tuple(out)
 
 
 def integrate_single(model: NonlinearModel, t_end: float, schedules, dt: float, x0, every: int = 1):
-    """Fixed-step RK4 of one run with the scalar RHS (see :func:`make_rhs`).
+    """Fixed-step classical RK4 of one run with the scalar RHS (see :func:`make_rhs`).
 
     Parameters
     ----------
@@ -245,25 +526,13 @@ def integrate_single(model: NonlinearModel, t_end: float, schedules, dt: float, 
     x = [float(v) for v in x0]
     keep = [x]
     h2, h6 = 0.5 * dt, dt / 6.0
-    da_s = [s for s in schedules if s.channel == "delta_a"]
-    dr_s = [s for s in schedules if s.channel == "delta_r"]
-
-    def inp(t):
-        return (sum(float(s(t)) for s in da_s) if da_s else 0.0,
-                sum(float(s(t)) for s in dr_s) if dr_s else 0.0)
-
-    t = 0.0
-    ua = inp(0.0)
+    a0, r0, am, rm, a1, r1 = stage_inputs(schedules, nsteps, dt)
     for i in range(nsteps):
-        t = i * dt
-        um = inp(t + h2)
-        ub = inp(t + dt)
-        k1 = f(x, *ua)
-        k2 = f([a + h2 * b for a, b in zip(x, k1)], *um)
-        k3 = f([a + h2 * b for a, b in zip(x, k2)], *um)
-        k4 = f([a + dt * b for a, b in zip(x, k3)], *ub)
+        k1 = f(x, a0[i], r0[i])
+        k2 = f([a + h2 * b for a, b in zip(x, k1)], am[i], rm[i])
+        k3 = f([a + h2 * b for a, b in zip(x, k2)], am[i], rm[i])
+        k4 = f([a + dt * b for a, b in zip(x, k3)], a1[i], r1[i])
         x = [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
-        ua = ub
         if (i + 1) % every == 0:
             keep.append(x)
     X = np.array(keep).T[None]

@@ -11,8 +11,11 @@ The servo limits act on the servo *output*: the position integrates the rate sta
 clipped to the rate limit ``R`` (rate limit first) and stops at the position limit ``P``
 (position limit second; no windup of the position, the rate state stays bounded by its
 own damping).  Integration is the classical fourth-order Runge-Kutta method with a
-fixed step (Hairer, Norsett & Wanner 1993, sec. II.1), vectorized over a batch of
-runs (the mass-matrix solve is one batched ``numpy.linalg.solve`` per stage).  Schedule
+fixed step (Hairer, Norsett & Wanner 1993, sec. II.1).  A single run uses the scalar
+fast path (:mod:`yawdamper.nonlinear._fast`, Python floats), a batch the state-major
+vectorized path (:mod:`yawdamper.nonlinear._batch`); both eliminate the sliding masses
+by a Schur complement and are tested equal to the reference :func:`closed_loop_rhs`
+(one ``numpy.linalg.solve`` of the full mass matrix).  Schedule
 switching times should lie on the step grid (the default steps divide whole seconds).
 """
 
@@ -125,7 +128,7 @@ def closed_loop_rhs(model: NonlinearModel, x: np.ndarray, delta_a, delta_r_pilot
 
 def integrate(model: NonlinearModel, t_end: float, schedules: tuple[InputSchedule, ...] = (), *,
               dt: float = 0.02, x0: np.ndarray | None = None, amp_scale: np.ndarray | None = None,
-              every: int = 1) -> tuple[np.ndarray, np.ndarray]:
+              every: int = 1, rhs: Literal["fast", "reference"] = "fast") -> tuple[np.ndarray, np.ndarray]:
     """Fixed-step RK4 of the closed loop, vectorized over the model's batch.
 
     Parameters
@@ -144,6 +147,12 @@ def integrate(model: NonlinearModel, t_end: float, schedules: tuple[InputSchedul
         Scale factor on the pilot inputs per run.
     every : int
         Keep every ``every``-th step.
+    rhs : {"fast", "reference"}
+        ``"fast"`` (default): the state-major batched RHS of
+        :mod:`yawdamper.nonlinear._batch` (Schur complement onto the rigid body,
+        unrolled 6x6 solve).  ``"reference"``: :func:`closed_loop_rhs` with one batched
+        ``numpy.linalg.solve`` of the full mass matrix per stage (slower; kept as the
+        oracle for the tests and the benchmark).
 
     Returns
     -------
@@ -152,12 +161,23 @@ def integrate(model: NonlinearModel, t_end: float, schedules: tuple[InputSchedul
     """
     if not (t_end > 0 and dt > 0):
         raise InputError("t_end and dt must be > 0", key="t_end", value=(t_end, dt))
+    if rhs not in ("fast", "reference"):
+        raise InputError("rhs must be 'fast' or 'reference'", key="rhs", value=rhs)
+    if not (isinstance(every, (int, np.integer)) and every >= 1):
+        raise InputError("every must be an integer >= 1", key="every", value=every)
     B = model.batch
     nsteps = int(round(t_end / dt))
     if x0 is None:
         x = _batch_trim(model)
     else:
         x = np.array(np.broadcast_to(np.asarray(x0, float), (B, model.nstates)))
+    if rhs == "fast":
+        from ._batch import integrate_batch
+
+        t, X = integrate_batch(model, t_end, tuple(schedules), dt, x, amp_scale, every)
+        if not np.all(np.isfinite(X[:, :, -1])):
+            raise FloatingPointError("the simulation diverged (non-finite state); reduce dt")
+        return t, X
     nt = nsteps // every + 1
     X = np.empty((B, model.nstates, nt))
     X[:, :, 0] = x
