@@ -107,3 +107,17 @@ def test_gate_malformed_design(designs, capsys):
     err = capsys.readouterr().err
     assert "broken.toml" in err and "damper.gain.unit" in err and "furlong" in err
     assert not junit.exists()
+
+
+def test_shipped_designs_have_their_recorded_outcome(tmp_path, capsys):
+    """What the project's CI checks: every shipped design gives the outcome its file records."""
+    from .test_report_support import ROOT
+    designs = sorted(str(p) for p in (ROOT / "designs").glob("*.toml"))
+    assert len(designs) >= 3
+    junit = tmp_path / "shipped.xml"
+    rc = main([str(PLANT), *designs, "--check-expected", "--quick", "--junit", str(junit), "--no-progress"])
+    out = capsys.readouterr()
+    assert rc == 0, out.out + out.err
+    root = ET.parse(junit).getroot()
+    assert len(root.findall("testsuite")) == len(designs)
+    assert root.get("failures") == "0"

@@ -172,3 +172,21 @@ def test_typst_display_data_is_plain_strings():
     v = display_data({"x": 1.23456789, "level": 2, "ok": True, "row": ["a", True, float("inf")],
                       "z": {"re": -0.1, "im": 0.7}})
     assert v == {"x": "1.235", "level": 2, "ok": True, "row": ["a", "yes", "∞"], "z": "-0.1 ± 0.7j"}
+
+
+@pytest.mark.slow
+def test_full_run_on_shipped_designs(tmp_path):
+    """The README's main job without --quick: the three files from the shipped plant and designs."""
+    import time
+
+    from .test_report_support import ROOT
+    designs = sorted(str(p) for p in (ROOT / "designs").glob("*.toml"))
+    t0 = time.perf_counter()
+    rc = main([str(PLANT), *designs, "-o", str(tmp_path / "full"), "--no-progress"])
+    elapsed = time.perf_counter() - t0
+    assert rc == 0
+    assert sorted(p.name for p in (tmp_path / "full").iterdir()) == ["report.html", "report.pdf", "results.json"]
+    data = json.loads((tmp_path / "full" / "results.json").read_text(encoding="utf-8"))
+    assert not data["options"]["quick"]
+    assert all(s["status"] == "ok" for d in data["designs"] for s in d["sections"].values())
+    print(f"full design-report run: {elapsed:.1f} s")  # the issue's target is under 5 minutes

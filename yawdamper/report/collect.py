@@ -726,7 +726,7 @@ def _transients(plant: Plant, design: Any, opts: ReportOptions) -> tuple[dict, d
     for n in fuel:
         y = signal(res, n)
         sig[f"{n} [m]"] = y[::step]
-        summary.append([f"{n}: range [m]", f"{y.min():+.3f} .. {y.max():+.3f}"])
+        summary.append([f"{n}: range, body axes [m]", f"{y.min():+.3f} .. {y.max():+.3f}"])
     if "phi" in labels:
         summary.append(["bank angle at the end [deg]", float(signal(res, "phi")[-1] / deg)])
     if "beta" in labels:

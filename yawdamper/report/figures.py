@@ -218,10 +218,10 @@ def _transient(rec: DesignRecord) -> Callable[[Any], None] | None:
 _FIGURES = (
     ("loci", "gain", "Yaw damper gain locus",
      "Closed-loop roots against the yaw damper gain (CR-2144 convention), with and without the "
-     "sloshing fuel (Abzug 1996 Fig. 6); squares at the design gain.", _gain_locus, (5.0, 4.0)),
+     "sloshing fuel (Abzug 1996 Fig. 6); squares at the design gain.", _gain_locus, (5.0, 3.6)),
     ("loci", "fuel", "Fuel mass locus",
      "Closed-loop roots against the sloshing fuel mass with the slosh frequency held "
-     "(Abzug 1996 Figs. 4 and 10); squares at the nominal mass.", _fuel_locus, (5.0, 4.0)),
+     "(Abzug 1996 Figs. 4 and 10); squares at the nominal mass.", _fuel_locus, (5.0, 3.6)),
     ("margins", "bode", "Loop broken at the servo input",
      "Bode magnitude and phase of L (negative feedback) with every crossover and the disk margin.",
      _margins, (5.0, 4.5)),
@@ -231,7 +231,7 @@ _FIGURES = (
      _schedule, (5.0, 3.8)),
     ("envelope", "criteria", "Criteria over the off-grid evaluation set",
      "Handling-qualities level (or pass/fail) of each criterion over fuel fraction x dihedral.",
-     _criteria_maps, (7.0, 6.0)),
+     _criteria_maps, (9.0, 7.5)),
     ("lmi", "map", "LMI certificate map",
      "Certified, violated (with witness) and inconclusive cells over fuel fraction x dihedral.",
      _lmi, (7.0, 3.5)),
