@@ -436,7 +436,7 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
                     bisect: bool = True, bisect_tol: float = 2e-3,
                     methods: tuple[str, ...] = ("quadratic", "parameter_dependent"),
                     allow_inconclusive: bool = False, executor: Executor | None = None,
-                    merge_pairs: bool = True) -> CertificateMap:
+                    merge_pairs: bool = True, sigma: float | None = None) -> CertificateMap:
     """Branch-and-bound certificate map of a design over a parameter box.
 
     Parameters
@@ -476,6 +476,9 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
         Cells of one depth are mapped over it (e.g. a ``ProcessPoolExecutor``).
     merge_pairs : bool
         Merge mirrored tank pairs (:func:`yawdamper.lateral_model`).
+    sigma : float, optional
+        Decay bound [1/s] overriding ``ln 2 / t2_min`` (e.g. a negative value to demand
+        convergence); the map then reports ``t2_min = ln 2 / sigma`` (inf for ``sigma <= 0``).
 
     Returns
     -------
@@ -491,7 +494,12 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
         raise InputError("max_depth must be an integer 0..20", key="max_depth", value=max_depth)
     if not (isinstance(n_samples, int) and n_samples >= 2):
         raise InputError("n_samples must be an integer >= 2", key="n_samples", value=n_samples)
-    sigma = sigma_from_t2(t2_min)
+    if sigma is None:
+        sigma = sigma_from_t2(t2_min)
+    else:
+        if not math.isfinite(sigma):
+            raise InputError("sigma must be finite", key="sigma", value=sigma)
+        t2_min = math.log(2.0) / sigma if sigma > 0 else math.inf
     form = formulation or getattr(design, "formulation", None) or "consistent"
     env = getattr(design, "envelope", None)
     if tanks is None:

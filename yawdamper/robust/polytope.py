@@ -152,7 +152,9 @@ class ParameterBox:
 
     def point(self, z: Sequence[float]) -> np.ndarray:
         """Parameter values at normalized coordinates ``z`` in ``[-1, 1]^n``."""
-        return self.centre + np.asarray(z, dtype=float) * self.half_widths
+        lo, up = np.array(self.lower), np.array(self.upper)
+        t = lo + 0.5 * (np.asarray(z, dtype=float) + 1.0) * (up - lo)
+        return np.clip(t, lo, up)  # corners exactly on the bounds (no round-off outside)
 
     def contains(self, theta: Sequence[float], tol: float = 1e-12) -> bool:
         """True if ``theta`` lies in the box."""
@@ -661,7 +663,8 @@ def warped_point(box: ParameterBox, z: Sequence[float]) -> np.ndarray:
     if "fill" in box.names:
         i = box.index("fill")
         s0, s1 = math.sqrt(box.lower[i]), math.sqrt(box.upper[i])
-        th[i] = (0.5 * (s0 + s1) + float(z[i]) * 0.5 * (s1 - s0)) ** 2
+        th[i] = min(max((0.5 * (s0 + s1) + float(z[i]) * 0.5 * (s1 - s0)) ** 2, box.lower[i]),
+                    box.upper[i])
     return th
 
 

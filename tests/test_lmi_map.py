@@ -1,0 +1,142 @@
+"""Branch-and-bound certificate maps on the 747 envelope, cross-validated by dense eigenvalue grids."""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import yawdamper as yd
+from yawdamper.loop import YawDamper
+from yawdamper.robust import ClosedLoopFamily, ParameterBox, certificate_map, lmi_criteria
+
+BASELINE = YawDamper(3.98, 0.368)  # Abzug (1996) baseline in CR-2144 convention
+NAMES = ("fill", "dihedral")
+
+
+def dense_max_real(fam: ClosedLoopFamily, box: ParameterBox, nf: int, nd: int):
+    """Largest eigenvalue real part of the actual closed loop on a dense grid."""
+    pts, vals = [], []
+    for f in np.linspace(box.lower[0], box.upper[0], nf):
+        for d in np.linspace(box.lower[1], box.upper[1], nd):
+            A, _, _ = fam.matrix(NAMES, (f, d))
+            pts.append((f, d))
+            vals.append(np.linalg.eigvals(A).real.max())
+    return np.array(pts), np.array(vals)
+
+
+@pytest.fixture(scope="module")
+def mixed_map(plant):
+    # sigma = -0.025 1/s: the airframe-only spiral (-0.0275) meets it, the slosh-coupled
+    # spiral (about -0.022) does not -- so the map must switch at the fixity boundary.
+    box = ParameterBox.fill_dihedral((0.3, 0.9), (math.radians(-2.0), math.radians(7.0)))
+    cmap = certificate_map(plant, BASELINE, box, sigma=-0.025, max_depth=3, n_samples=3, bisect=False)
+    return box, cmap
+
+
+def test_never_certified_where_a_dense_grid_finds_a_violation(plant, mixed_map):
+    box, cmap = mixed_map
+    n = cmap.counts
+    assert n["certified"] > 0 and n["violated"] > 0  # the test must exercise both outcomes
+    fam = ClosedLoopFamily(plant, BASELINE)
+    pts, vals = dense_max_real(fam, box, 13, 37)  # off the 3-point cell grids
+    for (f, d), v in zip(pts, vals):
+        cells = [c for c in cmap.cells
+                 if c.lower[0] <= f <= c.upper[0] and c.lower[1] <= d <= c.upper[1]]
+        assert cells
+        if v > cmap.sigma:
+            assert all(c.status != "certified" for c in cells), (f, math.degrees(d), v)
+
+
+def test_witness_really_violates(plant, mixed_map):
+    _, cmap = mixed_map
+    fam = ClosedLoopFamily(plant, BASELINE)
+    for c in cmap.violated:
+        A, _, _ = fam.matrix(NAMES, c.witness)
+        lam = np.linalg.eigvals(A)
+        assert lam.real.max() > cmap.sigma
+        # the stored eigenvalue is an eigenvalue of the witness point (recomputed)
+        assert np.min(np.abs(lam - c.witness_eigenvalue)) < 1e-9
+        assert c.lower[0] <= c.witness[0] <= c.upper[0]
+
+
+def test_cells_tile_the_box(mixed_map):
+    _, cmap = mixed_map
+    assert sum(cmap.area_fractions.values()) == pytest.approx(1.0, rel=1e-12)
+    assert not cmap.passed  # violated cells fail the map
+    assert cmap.worst_witness is not None and cmap.worst_witness.witness_value > cmap.sigma
+    assert "FAIL" in cmap.summary()
+
+
+def test_baseline_certified_around_the_paper_point(plant):
+    # the paper's case (3/4 full, dihedral 2.2 deg) neighbourhood: spiral criterion, Level 1
+    box = ParameterBox.fill_dihedral((0.6, 0.8), (math.radians(1.8), math.radians(2.6)))
+    cmap = certificate_map(plant, BASELINE, box, max_depth=4, bisect=True)
+    assert cmap.passed, cmap.summary()
+    for c in cmap.cells:
+        assert c.status == "certified" and c.rigorous
+        # bisection: the best certified sigma lies between the sampled abscissa and the bound
+        assert c.sample_max_real < c.sigma_certified <= cmap.sigma + 1e-12
+        assert c.recheck_margin > 0
+
+
+def test_dutch_roll_damping_map_and_executor(plant):
+    box = ParameterBox.fill_dihedral((0.6, 0.8), (math.radians(1.8), math.radians(2.6)))
+    serial = certificate_map(plant, BASELINE, box, criterion="dutch_roll_damping", max_depth=1,
+                              n_samples=3)
+    with ThreadPoolExecutor(2) as ex:
+        par = certificate_map(plant, BASELINE, box, criterion="dutch_roll_damping", max_depth=1, n_samples=3,
+                              executor=ex)
+    assert [c.status for c in serial.cells] == [c.status for c in par.cells]
+    assert serial.counts["violated"] == 0
+    # sampled damping above the Level 1 minimum everywhere it was sampled
+    assert all(c.sample_min_zeta >= 0.08 for c in serial.cells)
+
+
+def test_destabilizing_gain_is_refuted_everywhere(plant):
+    bad = YawDamper(-3.98, 0.368)  # wrong sign: Dutch roll unstable (notes section 2)
+    box = ParameterBox.fill_dihedral((0.0, 1.0), (math.radians(-2.0), math.radians(7.0)))
+    cmap = certificate_map(plant, bad, box, max_depth=1, n_samples=2)
+    assert cmap.counts["certified"] == 0 and cmap.counts["violated"] == len(cmap.cells)
+
+
+def test_scheduled_design_object_is_accepted(plant):
+    class Sched:
+        name = "sched"
+        formulation = "consistent"
+
+        def damper_at(self, fill, dihedral):
+            return YawDamper(3.0 + fill, 0.368)
+
+    box = ParameterBox.fill_dihedral((0.6, 0.8), (math.radians(1.8), math.radians(2.6)))
+    out = lmi_criteria(plant, Sched(), box=box, max_depth=1, n_samples=3)
+    assert set(out) == {"lmi_spiral_decay", "lmi_dutch_roll_damping"}
+    assert out["lmi_spiral_decay"].design_name == "sched"
+    assert out["lmi_spiral_decay"].counts["violated"] == 0
+
+
+def test_bad_map_arguments(plant):
+    with pytest.raises(yd.InputError, match="criterion"):
+        certificate_map(plant, BASELINE, criterion="roll")
+    with pytest.raises(yd.InputError, match="max_depth"):
+        certificate_map(plant, BASELINE, max_depth=-1)
+
+
+def test_plot_certificate_map(mixed_map):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from yawdamper.plots.lmi import plot_certificate_map
+
+    _, cmap = mixed_map
+    art = plot_certificate_map(cmap)
+    assert len(art["cells"]) == len(cmap.cells)
+    assert art["boundaries"] and len(art["witnesses"]) == cmap.counts["violated"]
+
+
+@pytest.mark.slow
+def test_full_envelope_baseline_consistent_passes(plant):
+    cmap = certificate_map(plant, BASELINE, max_depth=12, bisect=False)
+    assert cmap.passed, cmap.summary()
