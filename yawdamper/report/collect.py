@@ -480,8 +480,8 @@ def _loci(plant: Plant, design: Any, opts: ReportOptions) -> tuple[dict, dict]:
     if els:
         m0 = float(els[0].mass)
         masses = np.linspace(0.0, 1.5 * m0, opts.n_fuel)
-        fl = fuel_mass_locus(p, masses, damper=damper, formulation=design.formulation,
-                             executor=opts.executor)
+        # no executor here: the locus builder is a closure (not picklable), and it is cheap
+        fl = fuel_mass_locus(p, masses, damper=damper, formulation=design.formulation)
         data["fuel_mass"] = locus_data(fl) | {"element": els[0].name, "nominal_mass_kg": m0,
                                               "frequency": "fixed (the paper's locus: omega held)"}
         objs["fuel_mass_locus"] = fl
