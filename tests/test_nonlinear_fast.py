@@ -20,7 +20,7 @@ from yawdamper.errors import InputError
 from yawdamper.loop import YawDamper
 from yawdamper.nonlinear import NonlinearOptions, nonlinear_model, with_batch
 from yawdamper.nonlinear._batch import integrate_batch, select_run
-from yawdamper.nonlinear._fast import make_batch_rhs, make_rhs, solve6, unrolled_solver
+from yawdamper.nonlinear._fast import integrate_single, make_batch_rhs, make_rhs, solve6, unrolled_solver
 from yawdamper.nonlinear.simulate import InputSchedule, closed_loop_rhs, integrate, simulate_batch
 
 RTOL = 1e-10  # brief: fast path equals the reference RHS to 1e-10 (round-off only)
@@ -105,8 +105,6 @@ def test_batch_integration_equals_reference_and_single_runs(batch):
     # over 200 steps of a well-damped closed loop
     np.testing.assert_allclose(XF, XR, rtol=1e-9, atol=1e-9)
     sch = (InputSchedule("delta_r", "pulse", math.radians(-5.0) * amp[4], 1.0, 3.0),)
-    from yawdamper.nonlinear._fast import integrate_single
-
     _, XS = integrate_single(select_run(mb, 4), 8.0, sch, 0.04, XF[4, :, 0], every=5)
     np.testing.assert_allclose(XS[0], XF[4], rtol=1e-10, atol=1e-10)
     assert np.max(np.abs(XF[0, 6] - XF[1, 6])) > 1e-4  # the runs do differ
@@ -132,7 +130,8 @@ def test_unrolled_solver_equals_numpy():
     A = rng.normal(size=(50, 6, 6)) + 12 * np.eye(6)
     b = rng.normal(size=(50, 6))
     x = solve6([A[:, i, j] for i in range(6) for j in range(6)], [b[:, i] for i in range(6)])
-    np.testing.assert_allclose(np.array(x).T, np.linalg.solve(A, b[..., None])[..., 0], rtol=1e-12, atol=1e-13)
+    np.testing.assert_allclose(np.array(x).T, np.linalg.solve(A, b[..., None])[..., 0],
+                               rtol=1e-12, atol=1e-13)
 
 
 def test_select_run_and_input_errors(batch):

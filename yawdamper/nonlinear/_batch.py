@@ -80,7 +80,9 @@ def integrate_batch(model: NonlinearModel, t_end: float, schedules, dt: float, x
     h2, h6 = 0.5 * dt, dt / 6.0
     tg = np.arange(nsteps) * dt
     ins = [input_samples(schedules, tt) for tt in (tg, tg + h2, tg + dt)]
-    sc = None if amp_scale is None else np.ascontiguousarray(np.broadcast_to(np.asarray(amp_scale, float), (B,)))
+    sc = None
+    if amp_scale is not None:
+        sc = np.ascontiguousarray(np.broadcast_to(np.asarray(amp_scale, float), (B,)))
     K1, K2, K3, K4, Y = (np.empty((n, B)) for _ in range(5))
 
     def stage(K, x, da, dr):

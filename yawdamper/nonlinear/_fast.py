@@ -230,9 +230,11 @@ def _build_rhs(C: SimpleNamespace, ops: SimpleNamespace, stop):
     N, m, S0 = C.N, C.m, C.S0
     j11_0, j12_0, j13_0, j22_0, j23_0, j33_0 = C.J0
     na = 12 + 2 * N
-    EL = [(12 + k, 12 + N + k, e["mk"], *e["u"], *e["c"], e["cu"], e["uu"], *e["mb"], e["b"],
+    EL = [(12 + k, 12 + N + k, e["mk"], *e["u"], *e["c"], e["cu"], e["uu"], *e["mb"],
            *e["J1"], *e["J2"], e["om2"], e["c2"], e["e0"], e["ks"], e["trav"])
           for k, e in enumerate(C.elements)]
+    BV = [e["b"] for e in C.elements]  # b_k = (u_k, c_k x u_k)
+    IED = [12 + N + k for k in range(N)]
     aero, stab, mach, stops = C.aero, C.stab, C.mach, C.stops
     qS_k, bspan, cbar, alpha0, inv_a, M0 = C.qS_k, C.b, C.c, C.alpha0, C.inv_a, C.M0
     CL0, CD0, Cm0, CLa, CDa, Cma = C.CL0, C.CD0, C.Cm0, C.CLa, C.CDa, C.Cma
@@ -242,7 +244,7 @@ def _build_rhs(C: SimpleNamespace, ops: SimpleNamespace, stop):
     Cnb, Cnp, Cnr, Cnda, Cndr = C.Cnb, C.Cnp, C.Cnr, C.Cnda, C.Cndr
     Tx, Tz, TM = C.Tx, C.Tz, C.TM
     K, wo, wo_on, wn2, c_servo, P, R = C.K, C.wo, C.wo_on, C.wn2, C.c_servo, C.P, C.R
-    half_b, half_c, bqS, cqS = 0.5 * bspan, 0.5 * cbar, bspan, cbar
+    half_b, half_c = 0.5 * bspan, 0.5 * cbar
     solve = solve6
     if stop is None:
         stop = _stop_array(C.lam) if ops is ARRAY_OPS else _stop_scalar(C.lam)
@@ -292,10 +294,10 @@ def _build_rhs(C: SimpleNamespace, ops: SimpleNamespace, stop):
             Fx = qS * (CL * sa - CD * ca) + Tx
             Fy = qS * CY
             Fz = Tz - qS * (CL * ca + CD * sa)
-            Lm, Mm, Nm = qS * bqS * Cl, qS * cqS * Cm + TM, qS * bqS * Cn
+            Lm, Mm, Nm = qS * bspan * Cl, qS * cbar * Cm + TM, qS * bspan * Cn
             # alpha-dot terms on the left, alphadot = (u wdot - w udot) / (u^2 + w^2)
             kL = qS * CLad * kq
-            kM = qS * cqS * Cmad * kq
+            kM = qS * cbar * Cmad * kq
             iuw2 = 1.0 / uw2
             dud, dwd = -w * iuw2, u * iuw2
             kLs, kLc = kL * sa, kL * ca
@@ -319,7 +321,7 @@ def _build_rhs(C: SimpleNamespace, ops: SimpleNamespace, stop):
         f2 = Fz + m * h2
         f3, f4, f5 = Lm, Mm, Nm
         acc = []
-        for (ie, ied, mk, ux, uy, uz, ccx, ccy, ccz, cu, uu, mb0, mb1, mb2, mb3, mb4, mb5, _b,
+        for (ie, ied, mk, ux, uy, uz, ccx, ccy, ccz, cu, uu, mb0, mb1, mb2, mb3, mb4, mb5,
              J1a, J1b, J1c, J1d, J1e, J1f, J2a, J2b, J2c, J2d, J2e, J2f, om2, c2, e0, ks, trav) in EL:
             e, ed = x[ie], x[ied]
             de = mk * (e - e0)
@@ -405,10 +407,9 @@ def _build_rhs(C: SimpleNamespace, ops: SimpleNamespace, stop):
         nu.append(cth * cps * u + (sphsth * cps - cph * sps) * v + (cphsth * cps + sph * sps) * w)
         nu.append(cth * sps * u + (sphsth * sps + cph * cps) * v + (cphsth * sps - sph * cps) * w)
         nu.append(-sth * u + sph * cth * v + cph * cth * w)
-        for el in EL:
-            nu.append(x[el[1]])
-        for el, a in zip(EL, acc):
-            b = el[17]
+        for ied in IED:
+            nu.append(x[ied])
+        for b, a in zip(BV, acc):  # eddot_k = a_k - b_k . nu
             nu.append(a - (b[0] * n0 + b[1] * n1 + b[2] * n2 + b[3] * n3 + b[4] * n4 + b[5] * n5))
         nu.append(dr_dot)
         nu.append(wn2 * (cmd - dr) - c_servo * rate)
