@@ -1,46 +1,210 @@
-"""Benchmark: 41 x 29 schedule sweep (fill x dihedral) with 200 gains per point.
+"""Benchmark and generator of the gain-schedule sweeps.
 
-Run: ``.venv/bin/python benchmarks/bench_schedule.py [--workers N]``.  Prints the wall time.
+Run from the repository root with the project's virtualenv::
+
+    .venv/bin/python benchmarks/bench_schedule.py [--workers N]            # 41 x 29 x 200 sweep
+    .venv/bin/python benchmarks/bench_schedule.py --robust [--workers N]   # fit-set sweep + robust fit
+    .venv/bin/python benchmarks/bench_schedule.py --robust --write         # ... and regenerate the designs
+    .venv/bin/python benchmarks/bench_schedule.py --check [--workers N]    # worst-case table, check set
+
+``--robust`` sweeps the 31 x 28 fit points of the 11 x 10 schedule table (3 subdivisions
+per interval) with 401 gains x 4 washouts, picks the best fixed (gain, washout) pair and
+fits the robust schedule (:func:`yawdamper.design.schedule.fit_robust_schedule`).
+``--write`` writes ``designs/retuned-fixed-gain.toml`` (the best fixed pair) and
+``designs/scheduled.toml`` (the schedule) from that run.  ``--check`` evaluates the
+baseline, the retuned fixed gain and the schedule on the 20 x 18 off-grid check set
+with the full tools and prints the worst case of each criterion as a markdown table.
+Prints wall times (machine dependent; use an idle machine).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 import yawdamper as yd
-from yawdamper.design.schedule import fit_schedule, sweep
+from yawdamper.design.evaluate import evaluate_envelope
+from yawdamper.design.schedule import RobustFit, fit_schedule, robust_schedule, schedule_to_toml, sweep
 from yawdamper.design.spec import load_design
 
 ROOT = Path(__file__).resolve().parents[1]
+ROBUST_GAINS = np.linspace(0.0, 10.0, 401)
+ROBUST_WASHOUTS = (0.2, 0.368, 0.6, 1.0)
+SMOOTHNESS = 0.02
+PAPER_POINT = (0.75, math.radians(2.2))
+
+_HEADER = """name = "{name}"
+description = "{description}"
+formulation = "consistent"
+plant = "../plants/b747-100-fc2.toml"
+assumptions = [
+  "Rudder servo 20 rad/s, damping 0.7, 40 deg/s, 25 deg: yawdamper.loop.RudderServo defaults; the paper does not give its servo",
+  "Plant: level FC2 (theta0 = alpha0 = 5.7 deg) with an effective tank incidence of -2 deg, i.e. the paper's 3.7 deg tank attitude (plants/b747-100-fc2.toml)",
+  "Envelope: inboard main pair 0..1 full, dihedral -2..7 deg covers both gravity-fixity boundaries at that tank attitude (yawdamper.design.envelope.fixity_map)",
+  "Washout candidates 0.2, 0.368, 0.6, 1.0 1/s: lower washouts raise the modal margins further but the criteria do not weigh the rudder's opposition to steady turns, so 0.2 1/s is the floor",
+]
+expected = "pass"
+
+[damper]
+convention = "cr2144"
+gain = {{ value = {gain:.4f}, unit = "s", source = "{gsource}", basis = "derived" }}
+washout = {{ value = {washout:.4f}, unit = "1/s", source = "{wsource}", basis = "derived" }}
+
+[damper.servo]
+natural_frequency = {{ value = 20.0, unit = "rad/s", source = "yawdamper.loop.RudderServo default", basis = "assumption" }}
+damping = {{ value = 0.7, unit = "1", source = "yawdamper.loop.RudderServo default", basis = "assumption" }}
+rate_limit = {{ value = 40.0, unit = "deg/s", source = "yawdamper.loop.RudderServo default", basis = "assumption" }}
+position_limit = {{ value = 25.0, unit = "deg", source = "yawdamper.loop.RudderServo default", basis = "assumption" }}
+
+[criteria]
+class = "III"
+category = "C"
+level = 1
+lmi_inconclusive = "fail"
+choice = "default"
+gain_margin_db = 6.0
+phase_margin_deg = 45.0
+disk_margin_gm_db = 6.0
+
+[envelope]
+tanks = ["inboard_main"]
+fill_min = {{ value = 0.0, unit = "1", source = "empty", basis = "assumption" }}
+fill_max = {{ value = 1.0, unit = "1", source = "full", basis = "assumption" }}
+dihedral_min = {{ value = -2.0, unit = "deg", source = "below the lower gravity-fixity boundary (yawdamper.design.envelope.fixity_map)", basis = "assumption" }}
+dihedral_max = {{ value = 7.0, unit = "deg", source = "above the upper gravity-fixity boundary; Abzug's 'real 747' 5 deg inside", basis = "assumption" }}
+design_grid = [11, 10]
+check_grid = [20, 18]
+"""
+
+_FIT = ("yawdamper.design.schedule.robust_schedule(designs/abzug1996-baseline.toml, 11x10 table, 31x28 fit "
+        "points, 401 gains 0..10 s, washouts 0.2/0.368/0.6/1.0, per-point objective: soft-min (t = 0.02) of "
+        "the uncapped normalized margins)")
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Time the sweep; return 0."""
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--workers", type=int, default=0, help="process pool size (0: serial)")
-    args = ap.parse_args(argv)
+def _executor(workers: int) -> Executor | None:
+    return ProcessPoolExecutor(workers) if workers else None
+
+
+def bench_sweep(workers: int) -> None:
+    """Time the 41 x 29 x 200 plain sweep."""
     design = load_design(ROOT / "designs" / "abzug1996-baseline.toml")
     plant = yd.load_plant(design.plant)
     f0, f1 = design.envelope.fill_range
     d0, d1 = design.envelope.dihedral_range
     fills, dihedrals = np.linspace(f0, f1, 41), np.linspace(d0, d1, 29)
     gains = np.linspace(0.0, 12.0, 200)
+    ex = _executor(workers)
     t0 = time.perf_counter()
-    if args.workers:
-        with ProcessPoolExecutor(args.workers) as ex:
-            res = sweep(plant, design, fills, dihedrals, gains, executor=ex)
-    else:
-        res = sweep(plant, design, fills, dihedrals, gains)
+    try:
+        res = sweep(plant, design, fills, dihedrals, gains, executor=ex)
+    finally:
+        if ex is not None:
+            ex.shutdown()
     dt = time.perf_counter() - t0
     sched = fit_schedule(res)
     print(f"41 x 29 sweep, 200 gains per point ({41 * 29 * 200} closed loops), "
-          f"{'serial' if not args.workers else f'{args.workers} processes'}: {dt:.2f} s "
-          f"({1e3 * dt / (41 * 29):.2f} ms per point); gain range {sched.gain.min():.2f}..{sched.gain.max():.2f} s")
+          f"{'serial' if not workers else f'{workers} processes'}: {dt:.2f} s "
+          f"({1e3 * dt / (41 * 29):.2f} ms per point); pointwise gain range "
+          f"{sched.gain.min():.2f}..{sched.gain.max():.2f} s")
+
+
+def bench_robust(workers: int) -> RobustFit:
+    """Time the fit-set sweep and the robust fit; return the fit."""
+    design = load_design(ROOT / "designs" / "abzug1996-baseline.toml")
+    plant = yd.load_plant(design.plant)
+    ex = _executor(workers)
+    t0 = time.perf_counter()
+    try:
+        fit = robust_schedule(plant, design, gains=ROBUST_GAINS, washouts=ROBUST_WASHOUTS, executor=ex,
+                              smoothness=SMOOTHNESS, source=_FIT + " + fit_robust_schedule(smoothness = "
+                              f"{SMOOTHNESS} per s^2, floors at the best fixed gain)")
+    finally:
+        if ex is not None:
+            ex.shutdown()
+    dt = time.perf_counter() - t0
+    n = fit.fit.objective.size
+    print(f"robust schedule: {fit.fit.fills.size} x {fit.fit.dihedrals.size} fit points x "
+          f"{ROBUST_GAINS.size} gains x {len(ROBUST_WASHOUTS)} washouts ({n} closed loops), "
+          f"{'serial' if not workers else f'{workers} processes'}: {dt:.2f} s (sweep + fit)")
+    print(fit.summary())
+    return fit
+
+
+def write_designs(fit: RobustFit) -> None:
+    """Write ``designs/retuned-fixed-gain.toml`` and ``designs/scheduled.toml`` from ``fit``."""
+    src = (f"best fixed (gain, washout) of {_FIT}: SweepResult.best_fixed(), max over the pairs of the "
+           "worst-case objective on the fit points")
+    retuned = ("# One gain and washout re-chosen with the slosh mode in the model, for the whole envelope.\n"
+               "# Generated by benchmarks/bench_schedule.py --robust --write.\n"
+               + _HEADER.format(name="retuned-fixed-gain",
+                                description="Fixed gain and washout re-chosen with the slosh mode in the model "
+                                "(consistent formulation) to maximize the worst-case objective (soft minimum of "
+                                "the normalized criterion margins) over the envelope's fit points",
+                                gain=fit.fixed_gain, washout=fit.washout, gsource=src, wsource=src))
+    (ROOT / "designs" / "retuned-fixed-gain.toml").write_text(retuned)
+    g0 = fit.schedule.gain_at(*PAPER_POINT)
+    nom = ("nominal gain at the paper's point (fill 0.75, dihedral 2.2 deg), from the schedule table; "
+           "the schedule overrides it")
+    sched = ("# Yaw damper gain scheduled over inboard-main fill x dihedral (washout fixed).\n"
+             "# Generated by benchmarks/bench_schedule.py --robust --write.\n"
+             + _HEADER.format(name="scheduled",
+                              description="Gain scheduled over fill x dihedral (11 x 10 table, bilinear "
+                              "interpolation), fitted for the worst case inside every cell with a smoothness "
+                              "penalty, from the retuned fixed gain; washout fixed",
+                              gain=g0, washout=fit.washout, gsource=nom,
+                              wsource="washout of the best fixed pair (retuned-fixed-gain.toml); scheduling it "
+                              "raised no worst case")
+             + "\n" + schedule_to_toml(fit.schedule))
+    (ROOT / "designs" / "scheduled.toml").write_text(sched)
+    print("wrote designs/retuned-fixed-gain.toml, designs/scheduled.toml")
+
+
+def check(workers: int) -> None:
+    """Worst case of each criterion on the check set: baseline, retuned fixed gain, schedule."""
+    names = ("abzug1996-baseline", "retuned-fixed-gain", "scheduled")
+    designs = [load_design(ROOT / "designs" / f"{n}.toml") for n in names]
+    plant = yd.load_plant(designs[0].plant)
+    cf, cd = designs[2].envelope.check_points()
+    ex = _executor(workers)
+    t0 = time.perf_counter()
+    try:
+        evs = [evaluate_envelope(plant, d, cf, cd, executor=ex) for d in designs]
+    finally:
+        if ex is not None:
+            ex.shutdown()
+    print(f"check set {cf.size} x {cd.size}: {time.perf_counter() - t0:.1f} s for {len(names)} designs")
+    crit = ("dutch_roll_zeta", "dutch_roll_zeta_omega", "dutch_roll_omega", "roll_tau", "disk_margin")
+    print("| design | " + " | ".join(crit) + " | passes |")
+    print("|---|" + "---|" * (len(crit) + 1))
+    for n, ev in zip(names, evs):
+        cells = []
+        for c in crit:
+            w = ev.worst(c).assessment.get(c)
+            cells.append(f"{w.value:.4g} (m {w.normalized_margin:.3f})")
+        print(f"| {n} | " + " | ".join(cells) + f" | {'yes' if ev.passed else 'no: ' + ','.join(ev.failures)} |")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the selected benchmark(s); return 0."""
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--workers", type=int, default=0, help="process pool size (0: serial)")
+    ap.add_argument("--robust", action="store_true", help="time the fit-set sweep and the robust fit")
+    ap.add_argument("--write", action="store_true", help="with --robust: regenerate the two design files")
+    ap.add_argument("--check", action="store_true", help="worst-case table of the shipped designs")
+    args = ap.parse_args(argv)
+    if args.robust:
+        fit = bench_robust(args.workers)
+        if args.write:
+            write_designs(fit)
+    if args.check:
+        check(args.workers)
+    if not (args.robust or args.check):
+        bench_sweep(args.workers)
     return 0
 
 

@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..lateral import lateral_model
 from ..loop import YawDamper, augmented_plant
 from ..plant import Plant
@@ -55,7 +56,7 @@ OMEGA = np.logspace(-2.5, 2.5, 250)
 
 @dataclass(frozen=True)
 class ObjectiveSettings:
-    """Thresholds and weights of the sweep objective (see the module docstring).
+    """Thresholds and weights of the per-point objective (see the module docstring).
 
     Attributes
     ----------
@@ -63,19 +64,50 @@ class ObjectiveSettings:
         Required-level thresholds of :data:`OBJECTIVE_CRITERIA` (zeta [-], zeta*omega
         [rad/s], omega [rad/s], roll tau max [s], spiral T2 min [s], disk alpha [-]).
     cap : float
-        Upper cap of each normalized margin.
+        Clip of each normalized margin (default 10, the clip of
+        :class:`yawdamper.design.criteria.CriterionResult.normalized_margin`; no margin
+        that decides a choice comes near it, so the objective does not saturate).
     penalty : float
-        Objective penalty per second of gain.
+        Objective penalty per second of gain (default 0: the soft minimum already
+        separates near-ties).
+    temperature : float
+        Temperature ``t`` of the soft minimum over the criteria (default 0.02; 0 gives
+        the hard minimum).
     """
 
     thresholds: tuple[float, ...]
-    cap: float = 1.0
-    penalty: float = 0.005
+    cap: float = 10.0
+    penalty: float = 0.0
+    temperature: float = 0.02
+
+    def __post_init__(self) -> None:
+        if len(self.thresholds) != len(OBJECTIVE_CRITERIA) or not all(math.isfinite(t) and t > 0
+                                                                     for t in self.thresholds):
+            raise InputError(f"expected {len(OBJECTIVE_CRITERIA)} finite positive thresholds "
+                             f"({', '.join(OBJECTIVE_CRITERIA)})", key="thresholds", value=list(self.thresholds))
+        for k in ("cap", "penalty", "temperature"):
+            v = getattr(self, k)
+            if not (isinstance(v, int | float) and not math.isnan(v) and v >= 0) or (k == "cap" and v <= 0):
+                raise InputError(f"{k} must be a number >= 0" + (" (and > 0)" if k == "cap" else ""), key=k,
+                                 value=v)
 
     @classmethod
-    def from_design(cls, design: Design, criteria: CriteriaData | None = None, cap: float = 1.0,
-                    penalty: float = 0.005) -> ObjectiveSettings:
-        """Thresholds at the design's class, category and required level."""
+    def from_design(cls, design: Design, criteria: CriteriaData | None = None, cap: float = 10.0,
+                    penalty: float = 0.0, temperature: float = 0.02) -> ObjectiveSettings:
+        """Thresholds at the design's class, category and required level.
+
+        Parameters
+        ----------
+        design : Design
+        criteria : CriteriaData, optional
+            Default :func:`yawdamper.design.criteria.load_criteria` with the design's choice.
+        cap, penalty, temperature : float
+            See the class attributes.
+
+        Returns
+        -------
+        ObjectiveSettings
+        """
         cs = design.criteria
         cd = criteria or load_criteria(choice=cs.choice)
         lv = cs.level
@@ -83,7 +115,53 @@ class ObjectiveSettings:
         key = (cs.category, cs.aircraft_class)
         return cls((dr.zeta_min, dr.zeta_omega_min, dr.omega_min, cd.roll_tau_max[key][lv - 1],
                     cd.spiral_t2_min[key][lv - 1], disk_alpha_from_gm_db(cs.requirement.disk_margin_gm_db)),
-                   cap, penalty)
+                   cap, penalty, temperature)
+
+    def combine(self, margins: np.ndarray, gains: Any = 0.0) -> np.ndarray:
+        """The objective of normalized margins (last axis: the criteria), before the stability test.
+
+        ``J = softmin_t(m) - penalty |k|`` with ``softmin_t(m) = -t log sum_c exp(-m_c / t)``
+        (hard minimum for ``t = 0``); ``min m - t log C <= softmin_t(m) <= min m``.
+
+        Parameters
+        ----------
+        margins : ndarray
+            Normalized margins, criteria along the last axis (already clipped at ``cap``).
+        gains : float or ndarray
+            Gains [s] for the penalty, broadcast against ``margins[..., 0]``.
+
+        Returns
+        -------
+        ndarray
+        """
+        m = np.asarray(margins, dtype=float)
+        return softmin(m, self.temperature, axis=-1) - self.penalty * np.abs(gains)
+
+
+def softmin(values: np.ndarray, temperature: float, axis: int = -1) -> np.ndarray:
+    """Soft minimum ``-t log sum exp(-v / t)`` along ``axis`` (hard minimum for ``t = 0``).
+
+    Computed about the hard minimum, so it is exact to round-off for any spread of the
+    values; ``min v - t log n <= softmin <= min v``.
+
+    Parameters
+    ----------
+    values : ndarray
+    temperature : float
+        ``t >= 0``.
+    axis : int
+
+    Returns
+    -------
+    ndarray
+    """
+    v = np.asarray(values, dtype=float)
+    lo = v.min(axis=axis, keepdims=True)
+    if temperature <= 0:
+        return np.squeeze(lo, axis=axis)
+    with np.errstate(invalid="ignore"):
+        s = np.exp(-(v - lo) / temperature).sum(axis=axis, keepdims=True)
+    return np.squeeze(lo - temperature * np.log(s), axis=axis)
 
 
 def _loop_matrices(plant_sys: Any, damper: YawDamper) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
@@ -178,7 +256,7 @@ def candidate_scores(A: np.ndarray, b: np.ndarray, c: np.ndarray, states: list[s
     alpha = 1.0 / np.max(np.abs((1 - L) / (2 * (1 + L))), axis=1)
     m[:, 5] = (alpha - thr[5]) / thr[5]
     m = np.minimum(m, settings.cap)
-    J = m.min(axis=1) - settings.penalty * np.abs(k)
+    J = settings.combine(m, k)
     J = np.where(stable, J, -10.0 - max_re)
     return J, m
 
@@ -317,10 +395,372 @@ def fit_schedule(result: SweepResult, washout: bool | None = None, source: str =
                         "(max-min normalized criterion margin, gain penalty)")
 
 
+# ----------------------------------------------------------------------------------------
+#: Criteria whose worst case over the fit set the robust fit never lets fall below the
+#: fixed gain's (the objective itself is always constrained as well).
+DUTCH_ROLL_CRITERIA = ("dutch_roll_zeta", "dutch_roll_zeta_omega", "dutch_roll_omega")
+
+
+def fit_points(fills: Sequence[float], dihedrals: Sequence[float], subdivisions: int = 3
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Breakpoints plus ``subdivisions - 1`` evenly spaced points inside every interval.
+
+    With the default 3 subdivisions of the usual 11 x 10 design grid (steps 0.1 and
+    1 deg) the fit set is 31 x 28 points, disjoint from the 20 x 18 check set (cell
+    midpoints of steps 0.05 and 0.5 deg), which stays an independent test.
+
+    Parameters
+    ----------
+    fills, dihedrals : sequence of float
+        Strictly increasing breakpoints (dihedral in rad).
+    subdivisions : int
+        Intervals per breakpoint interval (>= 1).
+
+    Returns
+    -------
+    fills, dihedrals : ndarray
+    """
+    if not (isinstance(subdivisions, int) and subdivisions >= 1):
+        raise InputError("subdivisions must be an integer >= 1", key="subdivisions", value=subdivisions)
+
+    def one(x: Sequence[float], key: str) -> np.ndarray:
+        b = np.asarray(x, dtype=float)
+        if b.ndim != 1 or b.size < 2 or not np.all(np.diff(b) > 0):
+            raise InputError("breakpoints must be >= 2 strictly increasing numbers", key=key, value=b.tolist())
+        t = np.arange(subdivisions) / subdivisions
+        return np.append((b[:-1, None] + t[None, :] * np.diff(b)[:, None]).ravel(), b[-1])
+
+    return one(fills, "fills"), one(dihedrals, "dihedrals")
+
+
+@dataclass(frozen=True, eq=False)
+class RobustFit:
+    """A gain schedule fitted for the worst case inside its cells, with its diagnostics.
+
+    Attributes
+    ----------
+    schedule : GainSchedule
+        Gain table (design convention) on the breakpoints; no washout table.
+    fixed_gain : float
+        The start: the best single gain on the fit set [s, CR-2144].
+    washout : float
+        The washout frequency of the fit (fixed) [1/s].
+    fit : SweepResult
+        Candidate scores on the fit points.
+    objective : ndarray
+        ``(nf_fit, nd_fit)`` per-point objective of the schedule (interpolated in gain).
+    objective_fixed : ndarray
+        The same for the fixed gain.
+    margins, margins_fixed : ndarray
+        ``(nf_fit, nd_fit, len(OBJECTIVE_CRITERIA))`` normalized margins, schedule and fixed gain.
+    cell_score, cell_score_fixed : ndarray
+        ``(nf - 1, nd - 1)`` soft minimum of the objective over the fit points of each cell.
+    fit_value, fit_value_fixed : float
+        Fit objective ``sum(cell_score) - smoothness * sum(dG^2)`` of both.
+    iterations : int
+        Coordinate sweeps until no entry changed.
+    smoothness : float
+        Weight of the neighbour-difference penalty [1/s^2].
+    constrained : tuple of str
+        Criteria whose fit-set worst case may not fall below the fixed gain's.
+    """
+
+    schedule: GainSchedule
+    fixed_gain: float
+    washout: float
+    fit: SweepResult
+    objective: np.ndarray
+    objective_fixed: np.ndarray
+    margins: np.ndarray
+    margins_fixed: np.ndarray
+    cell_score: np.ndarray
+    cell_score_fixed: np.ndarray
+    fit_value: float
+    fit_value_fixed: float
+    iterations: int
+    smoothness: float
+    constrained: tuple[str, ...]
+
+    def worst(self, name: str = "objective") -> tuple[float, float]:
+        """Worst value over the fit set, ``(schedule, fixed gain)``, of the objective or a criterion margin.
+
+        Parameters
+        ----------
+        name : str
+            ``"objective"`` or one of :data:`OBJECTIVE_CRITERIA` (normalized margin).
+
+        Returns
+        -------
+        (float, float)
+        """
+        if name == "objective":
+            return float(self.objective.min()), float(self.objective_fixed.min())
+        if name not in OBJECTIVE_CRITERIA:
+            raise InputError(f"expected 'objective' or one of {list(OBJECTIVE_CRITERIA)}", key="name", value=name)
+        i = OBJECTIVE_CRITERIA.index(name)
+        return float(self.margins[..., i].min()), float(self.margins_fixed[..., i].min())
+
+    @property
+    def max_step(self) -> float:
+        """Largest difference between neighbouring table entries [s]."""
+        g = self.schedule.gain
+        return float(max(np.abs(np.diff(g, axis=0)).max(initial=0.0), np.abs(np.diff(g, axis=1)).max(initial=0.0)))
+
+    def summary(self) -> str:
+        """Plain-text comparison of the schedule with the fixed gain on the fit set."""
+        g = self.schedule.gain
+        lines = [f"robust schedule: gain {g.min():.3f}..{g.max():.3f} s (fixed {self.fixed_gain:.3f} s), "
+                 f"washout {self.washout:g} 1/s, max neighbour step {self.max_step:.3f} s, "
+                 f"{self.iterations} sweeps",
+                 f"  fit objective {self.fit_value:.4f} (fixed gain {self.fit_value_fixed:.4f}) on "
+                 f"{self.objective.size} fit points"]
+        for n in ("objective", *OBJECTIVE_CRITERIA):
+            s, f = self.worst(n)
+            lines.append(f"  worst {n:<22} {s:8.4f}   fixed gain {f:8.4f}")
+        return "\n".join(lines)
+
+
+def _weights(bf: np.ndarray, bd: np.ndarray, pf: np.ndarray, pd: np.ndarray) -> np.ndarray:
+    """Bilinear interpolation weights ``(P, nf * nd)`` of the fit points (rows raster over pf, pd)."""
+    def axis(b: np.ndarray, x: np.ndarray) -> np.ndarray:
+        x = np.clip(x, b[0], b[-1])
+        i = np.clip(np.searchsorted(b, x, side="right") - 1, 0, b.size - 2)
+        t = (x - b[i]) / (b[i + 1] - b[i])
+        w = np.zeros((x.size, b.size))
+        w[np.arange(x.size), i] = 1.0 - t
+        w[np.arange(x.size), i + 1] += t
+        return w
+    wf, wd = axis(bf, pf), axis(bd, pd)
+    return np.einsum("ia,jb->ijab", wf, wd).reshape(pf.size * pd.size, bf.size * bd.size)
+
+
+def _cells(bf: np.ndarray, bd: np.ndarray, pf: np.ndarray, pd: np.ndarray) -> list[np.ndarray]:
+    """Fit-point indices inside each closed cell, raster order over (nf - 1, nd - 1)."""
+    ef, ed = 1e-12 * (bf[-1] - bf[0]), 1e-12 * (bd[-1] - bd[0])
+    F, D = np.meshgrid(pf, pd, indexing="ij")
+    F, D = F.ravel(), D.ravel()
+    out = []
+    for i in range(bf.size - 1):
+        for j in range(bd.size - 1):
+            out.append(np.flatnonzero((F >= bf[i] - ef) & (F <= bf[i + 1] + ef) & (D >= bd[j] - ed)
+                                      & (D <= bd[j + 1] + ed)))
+    return out
+
+
+def _interp(table: np.ndarray, grid: np.ndarray, pts: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Linear interpolation along the gain grid: ``table[pts, k(x)]`` for ``x`` of shape ``(V, len(pts))``."""
+    idx = np.clip(np.searchsorted(grid, x), 1, grid.size - 1)
+    t = (x - grid[idx - 1]) / (grid[idx] - grid[idx - 1])
+    t = t.reshape(t.shape + (1,) * (table.ndim - 2))
+    return table[pts, idx - 1] * (1.0 - t) + table[pts, idx] * t
+
+
+def fit_robust_schedule(result: SweepResult, fills: Sequence[float], dihedrals: Sequence[float], *,
+                        smoothness: float = 0.02, temperature: float = 0.01, buffer: float = 0.05,
+                        constrained: Sequence[str] = DUTCH_ROLL_CRITERIA, max_sweeps: int = 100,
+                        source: str = "") -> RobustFit:
+    """Fit a gain table for the worst case between its breakpoints, starting from the best fixed gain.
+
+    The table ``G`` (breakpoints ``fills x dihedrals``, bilinear interpolation) maximizes
+
+    ``Phi(G) = sum_cells softmin_tau {J_p(g_p(G)) : p in cell} - smoothness * sum_edges (G_a - G_b)^2``
+
+    over the fit points ``p`` of ``result`` (denser than the breakpoints and inside every
+    cell, also the cells that straddle the gravity-fixity boundary; see
+    :func:`fit_points`), where ``g_p(G)`` is the interpolated gain at ``p`` and ``J_p``
+    the per-point objective of :func:`candidate_scores`, interpolated linearly along the
+    candidate gains.  The first term is each cell's worst case (a soft minimum,
+    :func:`softmin`), the second a smoothness penalty on neighbouring entries (along fill
+    and along dihedral).  Subject to floors, per fit point ``p`` and for the objective
+    and each ``constrained`` criterion ``c``:
+
+    ``m_c,p(G) >= min(m_c,p(k0), min_q m_c,q(k0) + buffer)``
+
+    with ``k0`` the best fixed gain on the fit set (:meth:`SweepResult.best_fixed`): the
+    schedule's worst case can never fall below the fixed gain's, and only where the
+    fixed gain is itself within ``buffer`` of its worst case does the floor follow it.
+    The search starts from ``G = k0`` everywhere (feasible, so ``Phi`` can only rise)
+    and runs coordinate ascent: each entry in turn takes the candidate gain that
+    maximizes ``Phi`` among those meeting the floors, until a sweep changes nothing.
+
+    Parameters
+    ----------
+    result : SweepResult
+        Sweep on the fit points (one washout, or several: the best fixed pair's washout
+        is used).
+    fills, dihedrals : sequence of float
+        Breakpoints of the table (dihedral in rad), within the fit points' range.
+    smoothness : float
+        Penalty per squared neighbour difference [1/s^2].
+    temperature : float
+        Soft-minimum temperature over the points of a cell.
+    buffer : float
+        See the floors above (normalized margin).
+    constrained : sequence of str
+        Criteria of :data:`OBJECTIVE_CRITERIA` with floors (default the Dutch roll ones).
+    max_sweeps : int
+    source : str
+        Provenance text stored with the schedule.
+
+    Returns
+    -------
+    RobustFit
+    """
+    bf, bd = np.asarray(fills, dtype=float), np.asarray(dihedrals, dtype=float)
+    pf, pd = result.fills, result.dihedrals
+    for key, b, p in (("fills", bf, pf), ("dihedrals", bd, pd)):
+        if b.ndim != 1 or b.size < 2 or not np.all(np.diff(b) > 0):
+            raise InputError("breakpoints must be >= 2 strictly increasing numbers", key=key, value=b.tolist())
+        if b[0] < p[0] - 1e-12 or b[-1] > p[-1] + 1e-12:
+            raise InputError(f"breakpoints must lie within the fit points' range {p[0]:g}..{p[-1]:g}", key=key,
+                             value=b.tolist())
+    bad = [c for c in constrained if c not in OBJECTIVE_CRITERIA]
+    if bad:
+        raise InputError(f"expected criteria from {list(OBJECTIVE_CRITERIA)}", key="constrained", value=bad)
+    for key, v in (("smoothness", smoothness), ("temperature", temperature), ("buffer", buffer)):
+        if not (math.isfinite(v) and v >= 0):
+            raise InputError(f"{key} must be a finite number >= 0", key=key, value=v)
+    k0, a0, _ = result.best_fixed()
+    iw = int(np.argmin(np.abs(result.washouts - a0)))
+    grid = result.gains
+    if grid.size < 2 or not np.all(np.diff(grid) > 0):
+        raise InputError("the sweep's candidate gains must be >= 2 increasing values", key="gains",
+                         value=grid.tolist())
+    P = pf.size * pd.size
+    J = result.objective[:, :, iw, :].reshape(P, grid.size)
+    M = result.margins[:, :, iw, :, :].reshape(P, grid.size, len(OBJECTIVE_CRITERIA))
+    ci = [OBJECTIVE_CRITERIA.index(c) for c in constrained]
+    T = np.concatenate([J[:, :, None], M[:, :, ci]], axis=2)  # constrained quantities (P, K, 1 + len(ci))
+    i0 = int(np.argmin(np.abs(grid - k0)))
+    t0 = T[:, i0, :]
+    floor = np.minimum(t0, t0.min(axis=0, keepdims=True) + buffer) - 1e-12
+    W = _weights(bf, bd, pf, pd)
+    cells = _cells(bf, bd, pf, pd)
+    nf, nd = bf.size, bd.size
+    G = np.full((nf, nd), float(grid[i0]))
+    gp = W @ G.ravel()
+    allp = np.arange(P)
+
+    def cell_scores(Jp: np.ndarray) -> np.ndarray:
+        return np.array([softmin(Jp[c], temperature) for c in cells]).reshape(nf - 1, nd - 1)
+
+    def phi(Gt: np.ndarray, Jp: np.ndarray) -> float:
+        return float(cell_scores(Jp).sum() - smoothness * ((np.diff(Gt, axis=0) ** 2).sum()
+                                                           + (np.diff(Gt, axis=1) ** 2).sum()))
+
+    sweeps = 0
+    for sweeps in range(1, max_sweeps + 1):
+        changed = False
+        for a in range(nf):
+            for b in range(nd):
+                e = a * nd + b
+                pts = np.flatnonzero(W[:, e] > 0)
+                adj = [(ca, cb) for ca in (a - 1, a) for cb in (b - 1, b) if 0 <= ca < nf - 1 and 0 <= cb < nd - 1]
+                x = gp[pts][None, :] + W[pts, e][None, :] * (grid[:, None] - G[a, b])  # (K, len(pts))
+                Tn = _interp(T, grid, pts, x)  # (K, len(pts), q)
+                ok = np.all(Tn >= floor[pts][None], axis=(1, 2))
+                loc = {p: i for i, p in enumerate(pts)}
+                Jn = Tn[:, :, 0]
+                score = np.zeros(grid.size)
+                for ca, cb in adj:
+                    members = cells[ca * (nd - 1) + cb]
+                    inside = np.array([loc.get(p, -1) for p in members])
+                    vals = np.where(inside[None, :] >= 0, Jn[:, np.maximum(inside, 0)],
+                                    _interp(T, grid, members, gp[members][None, :])[:, :, 0])
+                    score += softmin(vals, temperature, axis=1)
+                nbs = [G[u, v] for u, v in ((a - 1, b), (a + 1, b), (a, b - 1), (a, b + 1)) if 0 <= u < nf and 0 <= v < nd]
+                score -= smoothness * sum((grid - g) ** 2 for g in nbs)
+                score = np.where(ok, score, -np.inf)
+                kbest = int(np.argmax(score))
+                cur = int(np.argmin(np.abs(grid - G[a, b])))
+                if ok[kbest] and score[kbest] > score[cur] + 1e-12 and grid[kbest] != G[a, b]:
+                    gp[pts] = x[kbest]
+                    G[a, b] = float(grid[kbest])
+                    changed = True
+        if not changed:
+            break
+    Jp = _interp(J, grid, allp, gp[None, :])[0]
+    Mp = _interp(M, grid, allp, gp[None, :])[0]
+    G0 = np.full((nf, nd), float(grid[i0]))
+    sign = 1.0 if result.convention == "cr2144" else -1.0
+    sched = GainSchedule(bf, bd, sign * G, None, "linear", result.convention,
+                         source or "yawdamper.design.schedule.fit_robust_schedule (cell worst case, smoothness "
+                         "penalty, floors at the best fixed gain)")
+    shape = (pf.size, pd.size)
+    return RobustFit(sched, float(grid[i0]), float(result.washouts[iw]), result, Jp.reshape(shape),
+                     J[:, i0].reshape(shape), Mp.reshape(shape + (M.shape[2],)),
+                     M[:, i0, :].reshape(shape + (M.shape[2],)), cell_scores(Jp), cell_scores(J[:, i0]),
+                     phi(G, Jp), phi(G0, J[:, i0]), sweeps, float(smoothness), tuple(constrained))
+
+
+def robust_schedule(plant: Plant, design: Design, fills: Sequence[float] | None = None,
+                    dihedrals: Sequence[float] | None = None, gains: Sequence[float] = DEFAULT_GAINS,
+                    washouts: Sequence[float] | None = None, subdivisions: int = 3,
+                    settings: ObjectiveSettings | None = None, executor: Executor | None = None,
+                    progress: bool = True, **fit_options: Any) -> RobustFit:
+    """Sweep the fit points of a table and fit a robust, smooth schedule (:func:`fit_robust_schedule`).
+
+    Parameters
+    ----------
+    plant : Plant
+    design : Design
+        Damper structure, formulation, criteria and envelope (default breakpoints:
+        :meth:`Envelope.design_points`).
+    fills, dihedrals : sequence of float, optional
+        Table breakpoints (dihedral in rad).
+    gains : sequence of float
+        Candidate gains, CR-2144 convention [s].
+    washouts : sequence of float, optional
+        Candidate washouts [1/s] (default the design's): the best fixed pair's washout
+        is kept fixed and only the gain is scheduled.
+    subdivisions : int
+        Fit points per breakpoint interval (:func:`fit_points`).
+    settings : ObjectiveSettings, optional
+    executor : concurrent.futures.Executor, optional
+        One task per fit-point fill row.
+    progress : bool
+        Progress bar on stderr.
+    **fit_options
+        ``smoothness``, ``temperature``, ``buffer``, ``constrained``, ``max_sweeps``,
+        ``source`` of :func:`fit_robust_schedule`.
+
+    Returns
+    -------
+    RobustFit
+    """
+    allowed = {"smoothness", "temperature", "buffer", "constrained", "max_sweeps", "source"}
+    extra = set(fit_options) - allowed
+    if extra:
+        raise InputError(f"unknown fit option; expected some of {sorted(allowed)}", key="fit_options",
+                         value=sorted(extra))
+    df, dd = design.envelope.design_points()
+    bf = np.asarray(df if fills is None else fills, dtype=float)
+    bd = np.asarray(dd if dihedrals is None else dihedrals, dtype=float)
+    pf, pd = fit_points(bf, bd, subdivisions)
+    res = sweep(plant, design, pf, pd, gains, washouts, settings, executor, progress)
+    return fit_robust_schedule(res, bf, bd, **fit_options)
+
+
 def scheduled_design(design: Design, schedule: GainSchedule, name: str | None = None,
-                     description: str | None = None) -> Design:
-    """``design`` with ``schedule`` attached."""
-    return replace(design, schedule=schedule, name=name or design.name,
+                     description: str | None = None, washout: float | None = None) -> Design:
+    """``design`` with ``schedule`` attached.
+
+    Parameters
+    ----------
+    design : Design
+    schedule : GainSchedule
+    name, description : str, optional
+        Default: the design's.
+    washout : float, optional
+        Fixed washout frequency of the damper [1/s] (e.g. :attr:`RobustFit.washout`);
+        default the design's.
+
+    Returns
+    -------
+    Design
+    """
+    damper = design.damper if washout is None else replace(design.damper, washout=float(washout))
+    return replace(design, schedule=schedule, damper=damper, name=name or design.name,
                    description=design.description if description is None else description)
 
 
