@@ -1,5 +1,6 @@
 """Gain scheduling: batched candidate scoring (oracles), sweep, schedule fit and exports, off-grid check."""
 
+import functools
 import math
 import tomllib
 import xml.etree.ElementTree as ET
@@ -19,6 +20,7 @@ from yawdamper.loop import closed_loop, loop_transfer
 
 BASE = load_design("designs/abzug1996-baseline.toml")
 SCHED = load_design("designs/scheduled.toml")
+RETUNED = load_design("designs/retuned-fixed-gain.toml")
 PLANT = yd.load_plant(BASE.plant)
 
 
@@ -97,29 +99,52 @@ def test_fit_schedule_and_exports_round_trip():
     assert len(rows) == 4 and float(rows[2].split()[0]) == 50.0
 
 
-def test_scheduled_design_meets_its_criteria_off_grid_next_to_baseline():
-    """The shipped scheduled design on an off-grid set (every other check point, 10 x 9).
+@functools.cache
+def _check_evaluation(name):
+    """A shipped design on its full 20 x 18 off-grid check set (cached: several tests share it)."""
+    return evaluate_envelope(PLANT, load_design(f"designs/{name}.toml"), progress=False)
 
-    Its file records ``expected = "pass"``; the baseline is evaluated on the same points.
+
+def test_scheduled_design_off_grid_meets_criteria_and_is_no_worse_than_fixed_gain():
+    """Issue 4 done-when: the shipped schedule on the 20 x 18 check set, next to the retuned fixed gain.
+
+    The check points lie off the table's breakpoints and off the 31 x 28 fit points it
+    was fitted on.  The schedule must pass every criterion (its file records
+    ``expected = "pass"``) and its worst case on each Dutch roll criterion must not be
+    below the fixed gain's (no tolerance: both come from the same code on the same
+    points, and the fit's floors sit 0.05 in normalized margin above the fixed gain's
+    worst case except where the fixed gain is itself that close to it).  Roll tau and the
+    disk margin are not floored: their worst cases may be (and are, by 0.003 and 1.6 dB)
+    slightly below the fixed gain's while staying far inside the criteria.
     """
+    sched, fixed = _check_evaluation("scheduled"), _check_evaluation("retuned-fixed-gain")
     cf, cd = SCHED.envelope.check_points()
-    f, d = cf[::2], cd[::2]
-    _, dd = SCHED.envelope.design_points()
-    assert np.min(np.abs(d[:, None] - dd[None, :])) > 1e-9  # off the design grid
-    comp = S.compare_schedule(PLANT, SCHED, BASE, f, d, progress=False)
-    ev = comp.scheduled
-    assert ev.fixed.any() and not ev.fixed.all()  # both sides of the fixity boundary
-    assert ev.matches_expected, comp.summary()
-    assert ev.passed == SCHED.expected_pass, comp.summary()
-    assert comp.baseline.matches_expected, comp.summary()
+    df, dd = SCHED.envelope.design_points()
+    pf, pd = S.fit_points(df, dd)
+    assert np.min(np.abs(cf[:, None] - pf[None, :])) > 1e-6 and np.min(np.abs(cd[:, None] - pd[None, :])) > 1e-6
+    assert sched.fixed.any() and not sched.fixed.all()  # both sides of the fixity boundary
+    assert sched.passed and sched.matches_expected, sched.summary()
+    assert fixed.passed and fixed.matches_expected, fixed.summary()
+    for name in S.DUTCH_ROLL_CRITERIA:
+        s, f = sched.value(name).min(), fixed.value(name).min()
+        assert s >= f, f"{name}: scheduled worst {s:.4f} < fixed-gain worst {f:.4f}"
+    # the schedule raises the worst case somewhere: Dutch roll omega gains >= 0.02 rad/s
+    assert sched.value("dutch_roll_omega").min() >= fixed.value("dutch_roll_omega").min() + 0.02
+    # same fixed washout; smooth table (the previous pointwise table jumped 0.9 s between neighbours)
+    assert SCHED.damper.washout == RETUNED.damper.washout and SCHED.schedule.washout is None
+    g = SCHED.schedule.gain
+    assert max(np.abs(np.diff(g, axis=0)).max(), np.abs(np.diff(g, axis=1)).max()) <= 0.6
+
+
+def test_baseline_off_grid_matches_its_recorded_outcome():
+    base = _check_evaluation("abzug1996-baseline")
+    assert base.matches_expected, base.summary()
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("path", ["designs/abzug1996-baseline.toml", "designs/retuned-fixed-gain.toml",
-                                  "designs/scheduled.toml"])
-def test_shipped_designs_meet_their_recorded_outcome(path):
-    des = load_design(path)
-    ev = evaluate_envelope(PLANT, des, progress=False)
+@pytest.mark.parametrize("name", ["abzug1996-baseline", "retuned-fixed-gain", "scheduled"])
+def test_shipped_designs_meet_their_recorded_outcome(name):
+    ev = _check_evaluation(name)
     assert ev.matches_expected, ev.summary()
 
 
@@ -140,3 +165,137 @@ def test_plots_return_artists():
         assert plot_criterion_map(ev, "spiral_T2", ax=a2)["colorbar"] is not None
     finally:
         plt.close(fig)
+
+
+# ---------------------------------------------------------------------------------------- objective
+def test_softmin_bounds_shift_and_hard_limit():
+    """Invariants of the soft minimum: min - t log n <= softmin <= min, shift-equivariant, t = 0 is min."""
+    rng = np.random.default_rng(1)
+    v = rng.normal(size=(50, 6)) * 3
+    for t in (0.0, 0.02, 0.5):
+        s = S.softmin(v, t, axis=1)
+        assert np.all(s <= v.min(axis=1) + 1e-12)
+        assert np.all(s >= v.min(axis=1) - t * math.log(6) - 1e-12)
+        np.testing.assert_allclose(S.softmin(v + 7.5, t, axis=1), s + 7.5, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(S.softmin(v, 0.0, axis=1), v.min(axis=1))
+    assert S.softmin(np.array([1.0, 1e6]), 0.02) == pytest.approx(1.0, abs=1e-12)  # no overflow
+
+
+def test_objective_does_not_saturate():
+    """Two candidates meeting every criterion with > 100 % margin: the larger margins score higher
+    (the former cap at 1 tied them and left the choice to a gain penalty)."""
+    st = S.ObjectiveSettings.from_design(BASE)
+    assert st.cap == 10.0 and st.penalty == 0.0 and st.temperature == 0.02
+    m = np.array([[2.0, 3.0, 1.5, 4.0, 10.0, 3.0], [2.5, 3.5, 2.0, 4.5, 10.0, 3.5]])
+    J = st.combine(m)
+    assert J[1] - J[0] == pytest.approx(0.5, abs=1e-6)
+    old = replace(st, cap=1.0, temperature=0.0)
+    assert np.ptp(old.combine(np.minimum(m, 1.0))) == 0.0
+    # at a real point the objective has one strict maximizer over a fine gain grid (no plateau)
+    sys_, (A, b, c, states) = _matrices()
+    J, _ = S.candidate_scores(A, b, c, states, np.linspace(0.0, 8.0, 321), st)
+    assert np.sum(J >= J.max() - 1e-9) == 1
+
+
+@pytest.mark.parametrize("kw", [{"temperature": -0.1}, {"cap": 0.0}, {"penalty": math.nan}])
+def test_objective_settings_reject_bad_values(kw):
+    with pytest.raises(yd.InputError) as e:
+        replace(S.ObjectiveSettings.from_design(BASE), **kw)
+    assert next(iter(kw)) in str(e.value)
+
+
+# ---------------------------------------------------------------------------------------- robust fit
+def test_fit_points_contain_breakpoints_and_miss_the_check_set():
+    df, dd = SCHED.envelope.design_points()
+    pf, pd = S.fit_points(df, dd, 3)
+    assert pf.size == 31 and pd.size == 28
+    assert np.all(np.isin(np.round(df, 12), np.round(pf, 12))) and np.all(np.diff(pf) > 0)
+    with pytest.raises(yd.InputError, match="subdivisions"):
+        S.fit_points(df, dd, 0)
+
+
+def _synthetic(kstar, omega_margin=None, gains=np.linspace(0.0, 4.0, 81)):
+    """SweepResult with J_p(k) = 1 - (k - k*(p))^2 on the fit points of a 3 x 2 table."""
+    bf, bd = np.array([0.0, 0.5, 1.0]), np.array([0.0, 0.1])
+    pf, pd = S.fit_points(bf, bd, 4)
+    F, _ = np.meshgrid(pf, pd, indexing="ij")
+    J = 1.0 - (gains[None, None, :] - kstar(F)[:, :, None]) ** 2
+    M = np.repeat(J[..., None], len(S.OBJECTIVE_CRITERIA), axis=-1)
+    if omega_margin is not None:
+        M[..., 2] = omega_margin(gains)[None, None, :]
+    st = S.ObjectiveSettings.from_design(BASE)
+    r = S.SweepResult(pf, pd, gains, np.array([0.2]), J[:, :, None, :], M[:, :, None, :, :],
+                      np.zeros(F.shape, dtype=bool), st)
+    return r, bf, bd
+
+
+def test_robust_fit_recovers_a_bilinear_optimum():
+    """Oracle: if every point's best gain is linear in fill (1 + 2 f), bilinear interpolation can
+    meet it exactly, so without smoothness the fit returns it at the breakpoints (atol 1e-9: the
+    values 1, 2, 3 are candidate gains) and every fit point reaches its best objective."""
+    r, bf, bd = _synthetic(lambda f: 1.0 + 2.0 * f)
+    fit = S.fit_robust_schedule(r, bf, bd, smoothness=0.0)
+    assert fit.fixed_gain == pytest.approx(2.0)  # maximizes the worst case 1 - 1^2 = 0
+    np.testing.assert_allclose(fit.schedule.gain, [[1, 1], [2, 2], [3, 3]], atol=1e-9)
+    np.testing.assert_allclose(fit.objective, 1.0, atol=1e-9)
+    assert fit.worst()[0] > fit.worst()[1] and fit.fit_value > fit.fit_value_fixed
+    # a heavy smoothness penalty keeps the table at the fixed gain; a moderate one shrinks the steps
+    stiff = S.fit_robust_schedule(r, bf, bd, smoothness=1e3)
+    np.testing.assert_allclose(stiff.schedule.gain, 2.0, atol=1e-12)
+    mid = S.fit_robust_schedule(r, bf, bd, smoothness=2.0)
+    assert 0.0 < mid.max_step < fit.max_step
+
+
+def test_robust_fit_floors_hold_a_dutch_roll_criterion_at_the_fixed_gain_worst_case():
+    """A Dutch roll margin that falls with gain caps the table at the fixed gain where the
+    objective alone would raise it; where the objective lowers the gain it is free."""
+    r, bf, bd = _synthetic(lambda f: 1.0 + 2.0 * f, omega_margin=lambda k: 0.5 - 0.2 * (k - 2.0))
+    fit = S.fit_robust_schedule(r, bf, bd, smoothness=0.0)
+    np.testing.assert_allclose(fit.schedule.gain[0], 1.0, atol=1e-9)
+    assert np.all(fit.schedule.gain <= 2.0 + 1e-12)
+    s, f = fit.worst("dutch_roll_omega")
+    assert s >= f - 1e-12
+    free = S.fit_robust_schedule(r, bf, bd, smoothness=0.0, constrained=())
+    np.testing.assert_allclose(free.schedule.gain[2], 3.0, atol=1e-9)
+
+
+def test_robust_schedule_on_a_small_real_grid():
+    """Invariants on the real plant (3 x 3 table straddling the fixity boundary): serial equals a
+    thread pool, the fixed gain is the sweep's best fixed gain, the worst case of the objective
+    and of each Dutch roll criterion is no worse than the fixed gain's on the fit set, and the
+    fit's gain-interpolated objective agrees with a direct evaluation at the scheduled gain
+    (atol 2e-3: linear interpolation between candidate gains 0.05 s apart)."""
+    bf, bd = np.array([0.3, 0.5, 0.7]), np.radians([-1.0, 2.0, 5.0])
+    kw = dict(gains=np.linspace(0.0, 6.0, 121), subdivisions=2, progress=False)
+    fit = S.robust_schedule(PLANT, RETUNED, bf, bd, **kw)
+    with ThreadPoolExecutor(2) as ex:
+        fit2 = S.robust_schedule(PLANT, RETUNED, bf, bd, executor=ex, **kw)
+    np.testing.assert_array_equal(fit.schedule.gain, fit2.schedule.gain)
+    assert fit.fit.fixed.any() and not fit.fit.fixed.all()
+    assert fit.fixed_gain == fit.fit.best_fixed()[0] and fit.washout == RETUNED.damper.washout
+    for name in ("objective", *S.DUTCH_ROLL_CRITERIA):
+        s, f = fit.worst(name)
+        assert s >= f - 1e-12, name
+    assert fit.fit_value >= fit.fit_value_fixed
+    for i, j in ((1, 1), (2, 3), (3, 4)):
+        fl, dh = fit.fit.fills[i], fit.fit.dihedrals[j]
+        k = fit.schedule.gain_at(fl, dh)
+        from yawdamper.design.envelope import plant_at
+        sys_ = yd.lateral_model(plant_at(PLANT, fl, dh))
+        A, b, c, st = S._loop_matrices(sys_, RETUNED.damper)
+        J, _ = S.candidate_scores(A, b, c, st, np.array([k]), fit.fit.settings)
+        assert J[0] == pytest.approx(fit.objective[i, j], abs=2e-3)
+    text = fit.summary()
+    assert "worst dutch_roll_omega" in text and "fixed" in text
+    des = S.scheduled_design(RETUNED, fit.schedule, name="t", washout=fit.washout)
+    assert des.damper_at(0.5, math.radians(2.0)).gain == pytest.approx(fit.schedule.gain[1, 1])
+
+
+def test_robust_schedule_rejects_bad_options():
+    with pytest.raises(yd.InputError, match="unknown fit option"):
+        S.robust_schedule(PLANT, RETUNED, smoothnes=0.1, progress=False)
+    r, bf, bd = _synthetic(lambda f: 1.0 + f)
+    with pytest.raises(yd.InputError, match="constrained"):
+        S.fit_robust_schedule(r, bf, bd, constrained=("dutch_roll_damping",))
+    with pytest.raises(yd.InputError, match="within the fit points"):
+        S.fit_robust_schedule(r, bf * 2, bd)
