@@ -19,7 +19,7 @@ PLANT_FILE = ROOT / "plants" / "b747-100-fc2.toml"
 
 @pytest.fixture(scope="session")
 def plant() -> yd.Plant:
-    """The shipped plant: FC2, -3 deg glide path, inboard main pair 3/4 full, dihedral 2.2 deg."""
+    """The shipped plant: level FC2, tank attitude 3.7 deg, inboard main pair 3/4 full, dihedral 2.2 deg."""
     return yd.load_plant(PLANT_FILE)
 
 

@@ -97,7 +97,7 @@ def test_envelope_grids_check_points_are_off_grid_and_denser():
 
 
 def test_fixity_boundaries_lie_inside_the_envelope():
-    """At FC2 (-3 deg glide path) the fuel sloshes only in a dihedral window around 2.2 deg.
+    """At level FC2 (tank attitude 3.7 deg) the fuel sloshes only in a dihedral window around 2.2 deg.
 
     Invariant: both fixity boundaries fall strictly inside -2..7 deg; empty and full
     tanks never slosh; fixed points use the airframe-only model.
