@@ -108,7 +108,7 @@ def test_nlsys_linearize_cross_check(plant):
 def test_trim_equilibrium_and_alpha(plant):
     model, trim = nonlinear_model(plant)
     assert trim.residual < 1e-8
-    # CL = 1.11 at q = 92.2 lb/ft^2 is 0.2 % short of the weight: trim alpha is near the data alpha
+    # the data (CL 1.11 at q 92.2 lb/ft^2, plus the thrust component) nearly balance the weight
     assert abs(trim.alpha - plant.flight.alpha) < math.radians(0.5)
     assert trim.thrust > 0
     assert math.isclose(trim.theta, trim.alpha + plant.flight.flight_path)
