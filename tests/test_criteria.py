@@ -173,3 +173,22 @@ def test_abzug1996_baseline_assessment():
     bad = YawDamper(-3.98, 0.368)
     b = hq_levels(mode_table(closed_loop(sys_, bad)), margins=loop_margins(loop_transfer(sys_, bad)))
     assert not b.get("closed_loop_stable").passed and not b.get("gain_margin").passed
+
+
+def test_spiral_criterion_counts_any_aperiodic_divergence():
+    """A divergent real root fails spiral_T2 whatever the mode table calls it."""
+    from yawdamper.modes import Mode, ModeTable
+
+    def mode(name, ev):
+        from yawdamper.modes import _characteristics
+
+        return Mode(name, complex(ev), *_characteristics(complex(ev)), participation={})
+
+    dr = mode("dutch_roll", complex(-0.3, 0.6))
+    t = ModeTable((dr, mode("roll", -1.2), mode("spiral", -0.02), mode("washout", 0.05)))
+    a = hq_levels(t)
+    r = a.get("spiral_T2")
+    assert not r.passed and r.value == pytest.approx(math.log(2) / 0.05)
+    # the published model's unstable heading root is the paper's aperiodic divergence
+    t2 = ModeTable((dr, mode("roll", -1.2), mode("spiral", -0.08), mode("heading", 0.0473)))
+    assert hq_levels(t2).get("spiral_T2").value == pytest.approx(math.log(2) / 0.0473)

@@ -9,7 +9,8 @@ scale-invariant, so states in rad, m and rad/s can be compared.  States are grou
 
 A mode more than half of whose participation lies in the slosh or servo states gets
 that name.  Of the other oscillatory modes the one with the largest ``beta + r``
-participation is the Dutch roll (others take their largest group's name).  Real roots
+participation is the Dutch roll; another one with at least a quarter of its participation in
+the slosh states is a (coupled) slosh mode; others take their largest group's name.  Real roots
 are assigned one-to-one to ``roll`` (score: ``p`` participation), ``spiral`` (``phi``),
 ``heading`` (``psi``) and ``washout`` (``x_wo``) by maximizing the total score
 (Hungarian algorithm); real roots left over are ``aperiodic``.
@@ -201,6 +202,8 @@ def mode_table(sys: ct.StateSpace | np.ndarray, states: list[str] | None = None,
         for a in osc:
             if a is dr:
                 named.append(("dutch_roll", a[1], a[2]))
+            elif a[2].get("slosh", 0.0) >= 0.25:
+                named.append(("slosh", a[1], a[2]))  # fuel coupled with the airframe
             else:
                 top = max(a[2], key=a[2].get)
                 named.append((top if top != "airframe" else "oscillatory", a[1], a[2]))

@@ -458,6 +458,8 @@ def hq_levels(modes: ModeTable, cls: str = "III", category: str = "C", *, requir
       root is Level 4.
     * ``spiral_T2``: minimum time to double bank angle ``ln 2 / lambda_s``, 3.3.1.3
       Table VIII; a convergent (or neutral) spiral has ``T2 = inf`` and meets every level.
+      The most unstable real root of the table counts, whatever its name (any aperiodic
+      divergence, e.g. the published model's heading root).
     * Margins: MIL-F-9490D 3.1.3.6 Table III; see the data file for the level mapping.
     """
     _check_class(cls, category, required_level)
@@ -499,7 +501,16 @@ def hq_levels(modes: ModeTable, cls: str = "III", category: str = "C", *, requir
         tau = roll.time_constant if roll.eigenvalue.real < 0 else math.inf
         res.append(_result("roll_tau", tau, "s", "max", cd.roll_tau_max[(category, cls)], required_level,
                            "" if roll.eigenvalue.real < 0 else "roll root unstable or neutral"))
-    if spiral is None:
+    # Any aperiodic divergence counts against 3.3.1.3, whatever its name: a real root with a
+    # positive real part (the paper's "unstable real root, similar to the spiral mode", which in the
+    # published model is the heading pole; or a washout/spiral root a participation-based name may
+    # have labelled otherwise).  The criterion is never assessed on the name alone.
+    divergent = [m for m in modes if not m.oscillatory and m.eigenvalue.real > 1e-9 and m.name != "servo"]
+    worst = max(divergent, key=lambda m: m.eigenvalue.real) if divergent else None
+    if worst is not None and (spiral is None or worst.eigenvalue.real > spiral.eigenvalue.real):
+        res.append(_result("spiral_T2", worst.time_to_double, "s", "min", cd.spiral_t2_min[(category, cls)],
+                           required_level, f"aperiodic divergence (root named '{worst.name}')"))
+    elif spiral is None:
         res.append(_result("spiral_T2", math.nan, "s", "min", cd.spiral_t2_min[(category, cls)],
                            required_level, why.format("spiral")))
     else:
