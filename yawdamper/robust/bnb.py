@@ -47,7 +47,7 @@ import numpy as np
 from ..errors import InputError
 from ..modes import mode_table
 from ..plant import Plant
-from .lmi import (LMICertificate, best_decay_rate, certify_decay, damping_cone, modal_projection)
+from .lmi import LMICertificate, best_decay_rate, certify_decay, damping_cone, modal_projection
 from .polytope import (AffineModel, ClosedLoopFamily, FixityBoundary, ParameterBox, Structure,
                        affine_overbound, cell_structures, fixity_boundaries)
 
@@ -240,9 +240,11 @@ class CertificateMap:
         ww = self.worst_witness
         wtxt = ""
         if ww is not None:
-            wtxt = f"; worst witness {dict(zip(self.names, np.round(ww.witness, 5)))} value {ww.witness_value:.4g}"
+            pts = ", ".join(f"{k}={v:.4g}" for k, v in zip(self.names, ww.witness))
+            wtxt = f"; worst witness ({pts}) value {ww.witness_value:.4g}"
         return (f"{self.design_name} [{self.formulation}] {what}: {res} -- {n['certified']} certified, "
-                f"{n['violated']} violated, {n['inconclusive']} inconclusive cells in {self.elapsed:.1f} s{wtxt}")
+                f"{n['violated']} violated, {n['inconclusive']} inconclusive cells "
+                f"in {self.elapsed:.1f} s{wtxt}")
 
 
 @dataclass(frozen=True)
@@ -326,7 +328,8 @@ def _certify_structure(ctx: _Context, box: ParameterBox, s: Structure, cache: di
         best = float("nan")
         if cert.certified and ctx.bisect:
             lo = min(model.sample_max_real, ctx.sigma)
-            best, _ = best_decay_rate(model, lo, ctx.sigma, method=cert.kind, tol=ctx.bisect_tol)  # type: ignore[arg-type]
+            best, _ = best_decay_rate(model, lo, ctx.sigma, method=cert.kind,  # type: ignore[arg-type]
+                                      tol=ctx.bisect_tol)
         return cert.certified, cert, model, cert.kind, True, best
     applies, dr = _cone_applies(model, ctx.zeta_min)
     if applies:
@@ -473,7 +476,9 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
     allow_inconclusive : bool
         Let inconclusive cells pass (:attr:`CertificateMap.passed`).
     executor : concurrent.futures.Executor, optional
-        Cells of one depth are mapped over it (e.g. a ``ProcessPoolExecutor``).
+        Cells of one depth are mapped over it (e.g. a ``ProcessPoolExecutor``).  If the
+        calling process has already solved LMIs, give a process pool a ``"spawn"``
+        context: a forked child can hang on the solver's inherited thread state.
     merge_pairs : bool
         Merge mirrored tank pairs (:func:`yawdamper.lateral_model`).
     sigma : float, optional

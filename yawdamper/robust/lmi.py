@@ -8,15 +8,17 @@ Decay rate (quadratic stability)
     eigenvalue of every member has ``Re < sigma``, and more: ``x' P x`` decays like
     ``exp(2 sigma t)`` even when the parameters vary in time arbitrarily fast (Boyd,
     El Ghaoui, Feron & Balakrishnan 1994, sec. 5.1; the alpha-stability form, sec. 5.1.2).
-    It is conservative for constant parameters.  The error term uses Young's
-    inequality ``Delta^T P + P Delta <= gamma eps^2 I + P^2 / gamma`` (any ``gamma > 0``),
-    so by a Schur complement the sufficient vertex LMI is::
+    It is conservative for constant parameters.  The error term is bounded by
+    ``||Delta^T P + P Delta|| <= 2 eps ||P|| <= 2 eps t`` with ``I <= P <= t I``, so the
+    sufficient vertex LMI is::
 
-        [[A_i^T P + P A_i - 2 sigma P + gamma eps^2 I,  P      ],
-         [P,                                           -gamma I]]  <= -delta I
+        A_i^T P + P A_i - 2 sigma P + 2 eps t I <= -delta I
 
-    which is affine in ``A_i`` and so holds on the convex hull.  Gahinet, Nemirovski,
-    Laub & Chilali, *LMI Control Toolbox* (1995), and Boyd et al. (1994) eq. (5.5).
+    which is affine in ``A_i`` (so it holds on the convex hull) and jointly linear in
+    ``(P, t)``.  (Young's inequality with a Schur complement is slightly less
+    conservative but doubles the block size, and the benchmark's 0.5 s target rules
+    it out.)  Boyd et al. (1994) eq. (5.5); Gahinet, Nemirovski, Laub & Chilali, *LMI
+    Control Toolbox* (1995).
 
 Parameter-dependent Lyapunov matrix
     ``P(z) = P0 + sum z_k P_k`` for *constant* parameters: the same block with ``P(v)``
@@ -31,8 +33,8 @@ Damping cone (D-stability)
     about the negative real axis) iff ``X > 0`` with
     ``M (x) (A X) + M^T (x) (A X)^T < 0``, ``M = [[sin t, cos t], [-cos t, sin t]]``
     (Chilali & Gahinet, IEEE TAC 41(3), 1996, Theorem 2.2; Chilali, Gahinet & Apkarian,
-    IEEE TAC 44(12), 1999).  ``M M^T = I``, so Young's inequality gives the error term
-    ``gamma eps^2 I + (I_2 (x) X)^2 / gamma`` and the same Schur-complement form.
+    IEEE TAC 44(12), 1999).  ``M`` is orthogonal, so the error term is bounded by
+    ``2 eps ||X|| <= 2 eps t`` with ``X <= t I``, as for the decay LMI.
 
 Every certificate is re-checked after the solve with :func:`numpy.linalg.eigvalsh`
 of ``P`` and of each vertex block (and multiconvexity block) built from the returned
@@ -47,7 +49,7 @@ import itertools
 import math
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import cvxpy as cp
@@ -95,8 +97,8 @@ class LMICertificate:
         coordinates.
     P_slopes : ndarray or None
         ``P_k`` of a parameter-dependent certificate.
-    gamma : float
-        Young's-inequality multiplier (NaN when ``eps = 0``).
+    bound : float
+        The solver's bound ``t`` with ``P <= t I`` (used in the error term).
     condition : float
         Condition number of ``P``.
     n_vertices : int
@@ -115,7 +117,7 @@ class LMICertificate:
     delta: float
     P: np.ndarray | None
     P_slopes: np.ndarray | None
-    gamma: float
+    bound: float
     condition: float
     n_vertices: int
     solve_time: float
@@ -146,24 +148,22 @@ def _solve(prob: cp.Problem) -> str:
     return str(prob.status)
 
 
-def _decay_block(A: np.ndarray, P: np.ndarray, sigma: float, eps: float, gamma: float) -> np.ndarray:
+def _decay_block(A: np.ndarray, P: np.ndarray, sigma: float, eps: float,
+                 pnorm: float | None = None) -> np.ndarray:
+    """``A^T P + P A - 2 sigma P + 2 eps ||P|| I`` from the numbers (re-check)."""
     n = A.shape[0]
     L = A.T @ P + P @ A - 2.0 * sigma * P
-    if eps == 0.0:
-        return _sym(L)
-    return _sym(np.block([[L + gamma * eps**2 * np.eye(n), P], [P, -gamma * np.eye(n)]]))
+    pn = np.linalg.norm(P, 2) if pnorm is None else pnorm
+    return _sym(L) + 2.0 * eps * pn * np.eye(n)
 
 
-def _cone_block(A: np.ndarray, X: np.ndarray, zeta_min: float, eps: float, gamma: float) -> np.ndarray:
+def _cone_block(A: np.ndarray, X: np.ndarray, zeta_min: float, eps: float) -> np.ndarray:
+    """Cone LMI ``M (x) AX + M^T (x) (AX)^T + 2 eps ||X|| I`` from the numbers (re-check)."""
     t = math.acos(zeta_min)
     s, c = math.sin(t), math.cos(t)
     AX = A @ X
     R = np.block([[s * (AX + AX.T), c * (AX - AX.T)], [c * (AX.T - AX), s * (AX + AX.T)]])
-    if eps == 0.0:
-        return _sym(R)
-    n = A.shape[0]
-    IX = np.kron(np.eye(2), X)
-    return _sym(np.block([[R + gamma * eps**2 * np.eye(2 * n), IX], [IX, -gamma * np.eye(2 * n)]]))
+    return _sym(R) + 2.0 * eps * np.linalg.norm(X, 2) * np.eye(2 * A.shape[0])
 
 
 @functools.lru_cache(maxsize=64)
@@ -176,11 +176,10 @@ def _decay_problem(n: int, nv: int, robust: bool, k: int = 0):
     """
     I = np.eye(n)
     sig = cp.Parameter()
-    e2 = cp.Parameter(nonneg=True)
+    e1 = cp.Parameter(nonneg=True)
     As = [cp.Parameter((n, n)) for _ in range(nv)]
     Ss = [cp.Parameter((n, n)) for _ in range(k)]
     t = cp.Variable()
-    g = cp.Variable() if robust else None
     P0 = cp.Variable((n, n), symmetric=True)
     Pk = [cp.Variable((n, n), symmetric=True) for _ in range(k)]
     verts = list(itertools.product((-1.0, 1.0), repeat=k)) if k else [()] * nv
@@ -189,17 +188,43 @@ def _decay_problem(n: int, nv: int, robust: bool, k: int = 0):
         Pv = P0 + sum(float(v[j]) * Pk[j] for j in range(k)) if k else P0
         cons += [Pv >> I, t * I - Pv >> 0]
         L = A.T @ Pv + Pv @ A - 2.0 * sig * Pv
-        if g is None:
-            cons.append(_sym(L) + DELTA * I << 0)
+        if robust:
+            # ||Delta^T P + P Delta|| <= 2 eps ||P|| <= 2 eps t  (P <= t I)
+            cons.append(_sym(L) + 2.0 * e1 * t * I + DELTA * I << 0)
         else:
-            blk = cp.bmat([[L + e2 * g * I, Pv], [Pv, -g * I]])
-            cons.append(_sym(blk) + DELTA * np.eye(2 * n) << 0)
+            cons.append(_sym(L) + DELTA * I << 0)
     for j in range(k):
         cons.append(_sym(Ss[j].T @ Pk[j] + Pk[j] @ Ss[j]) >> 0)
-    if g is not None:
-        cons.append(g >= DELTA)
     prob = cp.Problem(cp.Minimize(t), cons)
-    return prob, As, Ss, sig, e2, P0, Pk, g
+    return prob, As, Ss, sig, e1, P0, Pk, t
+
+
+@functools.lru_cache(maxsize=32)
+def _young_problem(n: int, nv: int):
+    """Decay LMI with Young's inequality for the error term (Schur complement, 2n blocks).
+
+    ``Delta^T P + P Delta <= g eps^2 I + P^2 / g`` for any ``g > 0``; by a Schur complement
+    ``[[A^T P + P A - 2 sigma P + g eps^2 I, P], [P, -g I]] <= -delta I``.
+    """
+    I = np.eye(n)
+    sig = cp.Parameter()
+    e2 = cp.Parameter(nonneg=True)
+    As = [cp.Parameter((n, n)) for _ in range(nv)]
+    P = cp.Variable((n, n), symmetric=True)
+    t = cp.Variable()
+    g = cp.Variable()
+    cons = [P >> I, t * I - P >> 0, g >= DELTA]
+    for A in As:
+        L = A.T @ P + P @ A - 2.0 * sig * P
+        blk = cp.bmat([[L + e2 * g * I, P], [P, -g * I]])
+        cons.append(_sym(blk) + DELTA * np.eye(2 * n) << 0)
+    return cp.Problem(cp.Minimize(t), cons), As, sig, e2, P, g
+
+
+def _young_block(A: np.ndarray, P: np.ndarray, sigma: float, eps: float, g: float) -> np.ndarray:
+    n = A.shape[0]
+    L = A.T @ P + P @ A - 2.0 * sigma * P
+    return _sym(np.block([[L + g * eps**2 * np.eye(n), P], [P, -g * np.eye(n)]]))
 
 
 @functools.lru_cache(maxsize=32)
@@ -208,29 +233,24 @@ def _cone_problem(n: int, nv: int, robust: bool):
     I = np.eye(n)
     sA = [cp.Parameter((n, n)) for _ in range(nv)]
     cA = [cp.Parameter((n, n)) for _ in range(nv)]
-    e2 = cp.Parameter(nonneg=True)
+    e1 = cp.Parameter(nonneg=True)
     X = cp.Variable((n, n), symmetric=True)
     tt = cp.Variable()
-    g = cp.Variable() if robust else None
     cons = [X >> I, tt * I - X >> 0]
-    Z = np.zeros((n, n))
-    I2X = cp.bmat([[X, Z], [Z, X]])
     for sa, ca in zip(sA, cA):
         S = sa @ X + X @ sa.T
         K = ca @ X - X @ ca.T
         R = cp.bmat([[S, K], [-K, S]])
-        if g is None:
-            cons.append(_sym(R) + DELTA * np.eye(2 * n) << 0)
+        if robust:
+            # ||M (x) (Delta X) + its transpose|| <= 2 eps ||X|| <= 2 eps tt  (M orthogonal)
+            cons.append(_sym(R) + 2.0 * e1 * tt * np.eye(2 * n) + DELTA * np.eye(2 * n) << 0)
         else:
-            blk = cp.bmat([[R + e2 * g * np.eye(2 * n), I2X], [I2X, -g * np.eye(2 * n)]])
-            cons.append(_sym(blk) + DELTA * np.eye(4 * n) << 0)
-    if g is not None:
-        cons.append(g >= DELTA)
-    return cp.Problem(cp.Minimize(tt), cons), sA, cA, e2, X, g
+            cons.append(_sym(R) + DELTA * np.eye(2 * n) << 0)
+    return cp.Problem(cp.Minimize(tt), cons), sA, cA, e1, X, tt
 
 
-def quadratic_stability(model: AffineModel | list, sigma: float = 0.0, *, eps: float | None = None
-                        ) -> LMICertificate:
+def quadratic_stability(model: AffineModel | list, sigma: float = 0.0, *, eps: float | None = None,
+                        error_bound: Literal["norm", "young"] = "norm") -> LMICertificate:
     """One Lyapunov matrix proving ``Re(lambda) < sigma`` on the whole family.
 
     Parameters
@@ -242,6 +262,9 @@ def quadratic_stability(model: AffineModel | list, sigma: float = 0.0, *, eps: f
         spiral criterion (a divergence slower than time-to-double ``T2`` allowed).
     eps : float, optional
         Override the model's error bound.
+    error_bound : {"norm", "young"}
+        How the error term is bounded: ``2 eps ||P||`` (n x n blocks, fast) or Young's
+        inequality with a Schur complement (2n x 2n blocks, less conservative).
 
     Returns
     -------
@@ -256,11 +279,35 @@ def quadratic_stability(model: AffineModel | list, sigma: float = 0.0, *, eps: f
     verts, e0 = _vertices(model)
     e = float(e0 if eps is None else eps)
     n = verts[0].shape[0]
-    prob, As, _, sig, e2, P, _, g = _decay_problem(n, len(verts), e > 0)
+    if error_bound not in ("norm", "young"):
+        raise InputError("error_bound must be 'norm' or 'young'", key="error_bound", value=error_bound)
+    if error_bound == "young" and e > 0:
+        prob, As, sig, e2, P, g = _young_problem(n, len(verts))
+        for par, A in zip(As, verts):
+            par.value = A
+        sig.value = float(sigma)
+        e2.value = e * e
+        t0 = time.perf_counter()
+        status = _solve(prob)
+        dt = time.perf_counter() - t0
+        cert = _finish("quadratic", status, verts, P.value, None, None, sigma, float("nan"), 0.0, DELTA,
+                       dt, model)
+        if cert.certified:  # re-check the Young form itself
+            gv = float(g.value)
+            Pn = cert.P
+            margin = min([np.linalg.eigvalsh(Pn).min()]
+                         + [-np.linalg.eigvalsh(_young_block(A, Pn, sigma, e, gv)).max() for A in verts])
+            cert = replace(cert, eps=e, bound=gv, recheck_margin=float(margin),
+                           certified=bool(gv > 0 and margin >= RECHECK * DELTA),
+                           conclusive=bool(gv > 0 and margin >= RECHECK * DELTA))
+        else:
+            cert = replace(cert, eps=e)
+        return cert
+    prob, As, _, sig, e1, P, _, g = _decay_problem(n, len(verts), e > 0)
     for par, A in zip(As, verts):
         par.value = A
     sig.value = float(sigma)
-    e2.value = e * e
+    e1.value = e
     t0 = time.perf_counter()
     status = _solve(prob)
     dt = time.perf_counter() - t0
@@ -294,13 +341,13 @@ def parameter_dependent_stability(model: AffineModel, sigma: float = 0.0) -> LMI
     n = model.n
     e = model.eps
     vc = model.vertex_coordinates()
-    prob, As, Ss, sig, e2, P0, Pk, g = _decay_problem(n, len(vc), e > 0, k)
+    prob, As, Ss, sig, e1, P0, Pk, g = _decay_problem(n, len(vc), e > 0, k)
     for par, v in zip(As, vc):
         par.value = model.at(v)
     for par, S in zip(Ss, model.slopes):
         par.value = S
     sig.value = float(sigma)
-    e2.value = e * e
+    e1.value = e
     t0 = time.perf_counter()
     status = _solve(prob)
     dt = time.perf_counter() - t0
@@ -341,11 +388,11 @@ def damping_cone(model: AffineModel | list, zeta_min: float, *, eps: float | Non
     e = float(e0 if eps is None else eps)
     n = verts[0].shape[0]
     th = math.acos(zeta_min)
-    prob, sA, cA, e2, X, g = _cone_problem(n, len(verts), e > 0)
+    prob, sA, cA, e1, X, g = _cone_problem(n, len(verts), e > 0)
     for ps, pc, A in zip(sA, cA, verts):
         ps.value = math.sin(th) * A
         pc.value = math.cos(th) * A
-    e2.value = e * e
+    e1.value = e
     t0 = time.perf_counter()
     status = _solve(prob)
     dt = time.perf_counter() - t0
@@ -353,50 +400,49 @@ def damping_cone(model: AffineModel | list, zeta_min: float, *, eps: float | Non
                    float("nan"), zeta_min, e, DELTA, dt, model)
 
 
-def _finish(kind, status, verts, P, P_slopes, gamma, sigma, zeta_min, eps, delta, dt, model
+def _finish(kind, status, verts, P, P_slopes, bound, sigma, zeta_min, eps, delta, dt, model
             ) -> LMICertificate:
     nv = len(verts) if verts is not None else len(model.vertex_coordinates())
     ok = status == cp.OPTIMAL and P is not None
     margin = float("-inf")
     cond = float("nan")
-    gam = float("nan") if gamma is None else float(gamma)
     if ok:
         P = _sym(np.asarray(P))
-        if eps > 0 and not (gam > 0):
-            ok = False
+        checks = []
+        if kind == "parameter_dependent":
+            Pk = np.asarray(P_slopes)
+            Pvs = [P + np.tensordot(v, Pk, axes=1) for v in model.vertex_coordinates()]
+            # ||P(z)|| is convex in z: its largest value on the box is at a vertex
+            pn = max(np.linalg.norm(_sym(Pv), 2) for Pv in Pvs)
+            for v, Pv in zip(model.vertex_coordinates(), Pvs):
+                Pv = _sym(Pv)
+                checks.append(np.linalg.eigvalsh(Pv).min())
+                checks.append(-np.linalg.eigvalsh(_decay_block(model.at(v), Pv, sigma, eps, pn)).max())
+            # multiconvexity A_j^T P_j + P_j A_j >= -c I: a small deficit c (solver
+            # round-off) costs at most c per axis between the vertices, since then
+            # F(z) <= (multi-affine interpolation of the vertices) + c sum(1 - z_j^2).
+            deficit = 0.0
+            for j, Aj in enumerate(model.slopes):
+                Pj = _sym(Pk[j])
+                mc = np.linalg.eigvalsh(_sym(Aj.T @ Pj + Pj @ Aj)).min()
+                deficit += max(0.0, -mc)
+            checks = [min(checks) - deficit]
         else:
-            ge = gam if eps > 0 else 0.0
-            checks = []
-            if kind == "parameter_dependent":
-                Pk = np.asarray(P_slopes)
-                for v in model.vertex_coordinates():
-                    Pv = P + np.tensordot(v, Pk, axes=1)
-                    checks.append(np.linalg.eigvalsh(Pv).min())
-                    checks.append(-np.linalg.eigvalsh(_decay_block(model.at(v), Pv, sigma, eps, ge)).max())
-                # multiconvexity A_j^T P_j + P_j A_j >= -c I: a small deficit c (solver
-                # round-off) costs at most c per axis between the vertices, since then
-                # F(z) <= (multi-affine interpolation of the vertices) + c sum(1 - z_j^2).
-                deficit = 0.0
-                for j, Aj in enumerate(model.slopes):
-                    Pj = _sym(Pk[j])
-                    mc = np.linalg.eigvalsh(_sym(Aj.T @ Pj + Pj @ Aj)).min()
-                    deficit += max(0.0, -mc)
-                checks = [min(checks) - deficit]
-            else:
-                checks.append(np.linalg.eigvalsh(P).min())
-                for A in verts:
-                    blk = (_cone_block(A, P, zeta_min, eps, ge) if kind == "damping_cone"
-                           else _decay_block(A, P, sigma, eps, ge))
-                    checks.append(-np.linalg.eigvalsh(blk).max())
-            margin = float(min(checks))
-            ok = margin >= RECHECK * delta
-            ev = np.linalg.eigvalsh(P)
-            cond = float(ev.max() / ev.min()) if ev.min() > 0 else float("inf")
+            checks.append(np.linalg.eigvalsh(P).min())
+            for A in verts:
+                blk = (_cone_block(A, P, zeta_min, eps) if kind == "damping_cone"
+                       else _decay_block(A, P, sigma, eps))
+                checks.append(-np.linalg.eigvalsh(blk).max())
+        margin = float(min(checks))
+        ok = margin >= RECHECK * delta
+        ev = np.linalg.eigvalsh(P)
+        cond = float(ev.max() / ev.min()) if ev.min() > 0 else float("inf")
     conclusive = ok or status in (cp.INFEASIBLE,)
     return LMICertificate(kind=kind, certified=bool(ok), status=status, conclusive=bool(conclusive),
                           sigma=float(sigma), zeta_min=float(zeta_min), eps=float(eps),
                           recheck_margin=margin, delta=float(delta),
-                          P=None if P is None else np.asarray(P), P_slopes=P_slopes, gamma=gam,
+                          P=None if P is None else np.asarray(P), P_slopes=P_slopes,
+                          bound=float("nan") if bound is None else float(bound),
                           condition=cond, n_vertices=nv, solve_time=dt)
 
 
@@ -405,12 +451,28 @@ def certify_decay(model: AffineModel, sigma: float, methods: tuple[Method, ...] 
                   ) -> LMICertificate:
     """Try the decay-rate certificate with each method in turn; return the first that certifies.
 
-    Returns the last attempt if none certifies.
+    ``"quadratic"`` tries the norm error bound, then Young's form.  Returns the last
+    attempt if none certifies.
+
+    Parameters
+    ----------
+    model : AffineModel
+    sigma : float
+        Decay bound [1/s].
+    methods : tuple of {"quadratic", "parameter_dependent"}
+
+    Returns
+    -------
+    LMICertificate
     """
     cert = None
     for m in methods:
-        cert = (quadratic_stability(model, sigma) if m == "quadratic"
-                else parameter_dependent_stability(model, sigma))
+        if m == "quadratic":
+            cert = quadratic_stability(model, sigma)
+            if not cert.certified and model.eps > 0:
+                cert = quadratic_stability(model, sigma, error_bound="young")
+        else:
+            cert = parameter_dependent_stability(model, sigma)
         if cert.certified:
             return cert
     assert cert is not None
@@ -444,7 +506,9 @@ def best_decay_rate(model: AffineModel, lower: float, upper: float, *, method: M
     """
     if not upper >= lower:
         raise InputError("bisection needs lower <= upper", key="sigma", value=(lower, upper))
-    solve = quadratic_stability if method == "quadratic" else parameter_dependent_stability
+    def solve(m: AffineModel, sig: float) -> LMICertificate:
+        return certify_decay(m, sig, methods=(method,))
+
     best = solve(model, upper)
     if not best.certified:
         return float("nan"), best

@@ -36,9 +36,13 @@ in spectral norm by ``eps = max_samples ||Delta|| + 2 (sum_k L_k) h / 2`` where
 ``h`` the grid spacing (a Lipschitz inflation with a safety factor 2).  This is the
 one step that is not a formal proof: it assumes the residual's true slope is within
 twice its sampled slope, which holds for the smooth entries here (analytic in the
-parameters inside a cell of constant structure).  Everything is done in balanced
-coordinates (a diagonal similarity, :func:`scipy.linalg.matrix_balance` of the cell
-centre), which preserves eigenvalues.  Then ``A(z)`` lies in
+parameters inside a cell of constant structure).  Along fill the samples and the fit
+use the coordinate ``sqrt(fill)``, in which the slosh frequency of Abzug (1996) eq. 14
+is affine (:func:`warped_point`).  Everything is done in balanced coordinates: one
+diagonal similarity per structure, :func:`scipy.linalg.matrix_balance` at a reference
+point (:meth:`ClosedLoopFamily.reference_scale`), which preserves eigenvalues and
+keeps the weakly coupled slosh states of a near-empty tank from inflating the error
+norm.  Then ``A(z)`` lies in
 ``conv{Ahat(v) : v in {-1,1}^k} + {Delta : ||Delta|| <= eps}``, which the LMIs of
 :mod:`yawdamper.robust.lmi` handle exactly.
 """
