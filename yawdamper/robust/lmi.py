@@ -246,7 +246,9 @@ def _cone_problem(n: int, nv: int, robust: bool):
             cons.append(_sym(R) + 2.0 * e1 * tt * np.eye(2 * n) + DELTA * np.eye(2 * n) << 0)
         else:
             cons.append(_sym(R) + DELTA * np.eye(2 * n) << 0)
-    return cp.Problem(cp.Minimize(tt), cons), sA, cA, e1, X, tt
+    # a pure feasibility problem: minimizing tt (the condition number) drives the cone
+    # LMI to a degenerate optimum that Clarabel reports as "almost solved"
+    return cp.Problem(cp.Minimize(0), cons), sA, cA, e1, X, tt
 
 
 def quadratic_stability(model: AffineModel | list, sigma: float = 0.0, *, eps: float | None = None,
