@@ -140,3 +140,15 @@ def test_plot_certificate_map(mixed_map):
 def test_full_envelope_baseline_consistent_passes(plant):
     cmap = certificate_map(plant, BASELINE, max_depth=12, bisect=False)
     assert cmap.passed, cmap.summary()
+
+
+def test_initial_cells_split_at_fixity_and_schedule_breakpoints(plant):
+    from yawdamper.robust.bnb import _initial_cells
+    from yawdamper.robust import fixity_boundaries
+
+    box = ParameterBox.fill_dihedral((0.0, 1.0), (math.radians(-2.0), math.radians(7.0)))
+    bnds = fixity_boundaries(plant)
+    cells = _initial_cells(box, bnds, {"fill": [0.25, 0.5, 0.75], "dihedral": [math.radians(2.0)]})
+    assert len(cells) == 4 * 4  # 3 fill cuts; dihedral: 2 fixity extremes + 1 breakpoint
+    assert sum((c.upper[0] - c.lower[0]) * (c.upper[1] - c.lower[1]) for c in cells) == pytest.approx(
+        (box.upper[0] - box.lower[0]) * (box.upper[1] - box.lower[1]), rel=1e-12)

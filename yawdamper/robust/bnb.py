@@ -395,37 +395,53 @@ def _split_axis(box: ParameterBox, root: ParameterBox, model: AffineModel) -> in
     return box.longest_axis(root)
 
 
-def _initial_cells(root: ParameterBox, boundaries: Sequence[FixityBoundary]) -> list[ParameterBox]:
-    """Split the root box in dihedral at the outermost fixity boundaries.
+def _initial_cells(root: ParameterBox, boundaries: Sequence[FixityBoundary],
+                   extra_cuts: dict[str, Sequence[float]] | None = None) -> list[ParameterBox]:
+    """Split the root box where the closed loop is not smooth.
 
-    Outside them every point has the gravity-fixed structure, so those cells are one
-    (cheap) certificate each.
+    In dihedral at the outermost fixity boundaries (outside them every point has the
+    gravity-fixed structure, so those cells are one cheap certificate each), and at
+    ``extra_cuts`` per parameter name -- a scheduled design's table breakpoints, where
+    bilinear interpolation has kinks that no affine fit across them can follow.
     """
-    if "dihedral" not in root.names or not boundaries:
-        return [root]
-    iD = root.index("dihedral")
-    cuts = set()
-    for b in boundaries:
-        lo = np.nanmin(b.lower) if np.any(np.isfinite(b.lower)) else None
-        hi = np.nanmax(b.upper) if np.any(np.isfinite(b.upper)) else None
-        for c in (lo, hi):
-            if c is not None and root.lower[iD] < c < root.upper[iD]:
-                cuts.add(float(c))
+    cuts: dict[int, set[float]] = {}
+    if "dihedral" in root.names:
+        iD = root.index("dihedral")
+        for b in boundaries:
+            for arr, pick in ((b.lower, np.nanmin), (b.upper, np.nanmax)):
+                if np.any(np.isfinite(arr)):
+                    cuts.setdefault(iD, set()).add(float(pick(arr)))
+    for name, vals in (extra_cuts or {}).items():
+        if name in root.names:
+            cuts.setdefault(root.index(name), set()).update(float(v) for v in vals)
     cells = [root]
-    for c in sorted(cuts):
-        new = []
-        for cell in cells:
-            if cell.lower[iD] < c < cell.upper[iD]:
-                lo_up = list(cell.upper)
-                lo_up[iD] = c
-                hi_lo = list(cell.lower)
-                hi_lo[iD] = c
-                new += [ParameterBox(cell.names, cell.lower, tuple(lo_up)),
-                        ParameterBox(cell.names, tuple(hi_lo), cell.upper)]
-            else:
-                new.append(cell)
-        cells = new
+    for ax, cs in cuts.items():
+        for c in sorted(cs):
+            new = []
+            for cell in cells:
+                if cell.lower[ax] < c < cell.upper[ax]:
+                    up = list(cell.upper)
+                    up[ax] = c
+                    lo = list(cell.lower)
+                    lo[ax] = c
+                    new += [ParameterBox(cell.names, cell.lower, tuple(up)),
+                            ParameterBox(cell.names, tuple(lo), cell.upper)]
+                else:
+                    new.append(cell)
+            cells = new
     return cells
+
+
+def _schedule_cuts(design: Any) -> dict[str, Sequence[float]]:
+    sched = getattr(design, "schedule", None)
+    if sched is None:
+        return {}
+    out = {}
+    for name in ("fill", "dihedral"):
+        v = getattr(sched, name, None)
+        if v is not None:
+            out[name] = [float(x) for x in np.atleast_1d(v)]
+    return out
 
 
 def _design_name(design: Any) -> str:
@@ -435,7 +451,7 @@ def _design_name(design: Any) -> str:
 def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, *,
                     criterion: Criterion = "spiral_decay", t2_min: float = T2_LEVEL1_CLASS_III,
                     zeta_min: float = ZETA_LEVEL1_CLASS_III_C, formulation: str | None = None,
-                    tanks: tuple[str, ...] | None = None, max_depth: int = 5, n_samples: int = 5,
+                    tanks: tuple[str, ...] | None = None, max_depth: int = 12, n_samples: int = 5,
                     bisect: bool = True, bisect_tol: float = 2e-3,
                     methods: tuple[str, ...] = ("quadratic", "parameter_dependent"),
                     allow_inconclusive: bool = False, executor: Executor | None = None,
@@ -525,7 +541,7 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
     ctx = _Context(family=family, root=box, boundaries=bnds, criterion=criterion, sigma=sigma,
                    zeta_min=zeta_min, max_depth=max_depth, n_samples=n_samples, bisect=bisect,
                    bisect_tol=bisect_tol, methods=tuple(methods))
-    frontier = [(b, 0) for b in _initial_cells(box, bnds)]
+    frontier = [(b, 0) for b in _initial_cells(box, bnds, _schedule_cuts(design))]
     cache: dict = {}  # closed-loop matrices shared by parent and child cells (serial runs)
     done: list[CellResult] = []
     while frontier:
