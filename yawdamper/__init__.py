@@ -17,6 +17,13 @@ Modes (module yawdamper.modes)
     mode_table, ModeTable, Mode
 Errors
     YawdamperError, InputError, TrimError, InconclusiveError
+Design (yawdamper.design; imported on first use)
+    gain_locus, parameter_locus, fuel_mass_locus, RootLocus, loop_margins, LoopMargins,
+    hq_levels, load_design, Design, evaluate_envelope, robust_schedule
+Robust checks (yawdamper.robust; imports cvxpy on first use)
+    certificate_map, CertificateMap, ParameterBox
+Nonlinear simulation (yawdamper.nonlinear)
+    nonlinear_model, run_case, simulate
 
 Subpackages: yawdamper.design (root loci, margins, criteria, designs, scheduling),
 yawdamper.robust (LMI certificates), yawdamper.nonlinear (6-DOF simulation),
@@ -37,6 +44,28 @@ from .slosh import (SloshElement, linear_travel_range, max_travel_range, slosh_e
 
 __version__ = "0.1.0"
 
+_LAZY = {
+    "gain_locus": "design.rlocus", "parameter_locus": "design.rlocus", "fuel_mass_locus": "design.rlocus",
+    "RootLocus": "design.rlocus", "loop_margins": "design.margins", "LoopMargins": "design.margins",
+    "hq_levels": "design.criteria", "load_design": "design.spec", "Design": "design.spec",
+    "evaluate_envelope": "design.evaluate", "robust_schedule": "design.schedule",
+    "certificate_map": "robust.bnb", "CertificateMap": "robust.bnb", "ParameterBox": "robust.polytope",
+    "nonlinear_model": "nonlinear.trim", "run_case": "nonlinear.cases", "simulate": "nonlinear.simulate",
+}
+
+
+def __getattr__(name: str):
+    """Import the design, robust and nonlinear names on first use (cvxpy is slow to import)."""
+    mod = _LAZY.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'yawdamper' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
 __all__ = [
     "load_plant", "plant_from_dict", "Plant", "FlightCondition", "MassProperties", "Geometry",
     "LateralCoefficients", "LongitudinalCoefficients", "Propulsion", "SloshOptions", "Tank",
@@ -48,4 +77,5 @@ __all__ = [
     "RudderServo", "YawDamper", "closed_loop", "loop_transfer",
     "mode_table", "ModeTable", "Mode",
     "YawdamperError", "InputError", "TrimError", "InconclusiveError",
+    *_LAZY,
 ]
