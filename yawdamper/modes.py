@@ -12,8 +12,8 @@ that name.  Of the other oscillatory modes the one with the largest ``beta + r``
 participation is the Dutch roll; another one with at least a quarter of its participation in
 the slosh states is a (coupled) slosh mode; others take their largest group's name.  Real roots
 are assigned one-to-one to ``roll`` (score: ``p`` participation), ``spiral`` (``phi``),
-``heading`` (``psi``) and ``washout`` (``x_wo``) by maximizing the total score
-(Hungarian algorithm); real roots left over are ``aperiodic``.
+``heading`` (``psi``) and ``washout`` (``x_wo``) by maximizing the product of the scores
+(Hungarian algorithm on their logarithms); real roots left over are ``aperiodic``.
 """
 
 from __future__ import annotations
@@ -213,7 +213,9 @@ def mode_table(sys: ct.StateSpace | np.ndarray, states: list[str] | None = None,
         for i, (k, ev, part) in enumerate(real):
             score[i, :4] = [sp("p", k), sp("phi", k), sp("psi", k), sp("x_wo", k)]
             score[i, 4:] = 0.05
-        ri, ci = linear_sum_assignment(-score)
+        # maximize the product of participations (sum of logs): no mode gets a name its
+        # eigenvector hardly carries, e.g. a washout-coupled spiral is still the spiral
+        ri, ci = linear_sum_assignment(-np.log(score + 1e-12))
         for i, j in zip(ri, ci):
             named.append((labels[j], real[i][1], real[i][2]))
     order = {"dutch_roll": 0, "roll": 1, "spiral": 2, "heading": 3, "slosh": 4, "oscillatory": 5,
