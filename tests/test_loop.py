@@ -88,3 +88,12 @@ def test_bad_damper_input():
         YawDamper(gain=1.0, washout=-1.0)
     with pytest.raises(yd.InputError, match="natural_frequency"):
         RudderServo(natural_frequency=float("nan"))
+
+
+def test_washout_coupled_spiral_keeps_its_name(plant):
+    """With a slow washout (0.2 1/s) the spiral and the washout root share participation; the slow
+    root carrying the bank angle is still the spiral (it was once called washout)."""
+    t = mode_table(closed_loop(yd.lateral_model(plant), YawDamper(gain=2.9, washout=0.2)))
+    spiral, washout = t.get("spiral"), t.get("washout")
+    assert abs(spiral.eigenvalue.real) < abs(washout.eigenvalue.real)
+    assert spiral.participation["airframe"] > 0.4
