@@ -30,3 +30,16 @@ def test_bad_file_exits_2_with_message(tmp_path, capsys):
     assert main(["modes", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "bad.toml" in err and "tanks[0].fill" in err and "1.75" in err
+
+
+def test_modes_with_a_scheduled_design_uses_the_scheduled_gain(capsys):
+    from yawdamper.design.spec import load_design
+
+    design_file = PLANT_FILE.parents[1] / "designs" / "scheduled.toml"
+    d = load_design(design_file)
+    import yawdamper as yd
+
+    t = yd.load_plant(PLANT_FILE).tank("inboard_main")
+    k = d.damper_at(t.fill, t.dihedral).gain_cr2144
+    assert main(["modes", str(PLANT_FILE), "--design", str(design_file)]) == 0
+    assert f"delta_r = {k:+.3f} s" in capsys.readouterr().out

@@ -20,17 +20,20 @@ from .slosh import slosh_elements
 from .units import ft
 
 
-def _damper(args: argparse.Namespace) -> YawDamper:
+def _damper(args: argparse.Namespace, plant) -> YawDamper:
     if getattr(args, "design", None):
         from .design.spec import load_design
 
-        return load_design(args.design).damper
+        design = load_design(args.design)
+        # a scheduled design: the gain at the plant's own fill and dihedral
+        tank = plant.tank(design.envelope.tanks[0])
+        return design.damper_at(tank.fill, tank.dihedral)
     return YawDamper(gain=args.gain, washout=args.washout)
 
 
 def _cmd_modes(args: argparse.Namespace) -> int:
     plant = load_plant(args.plant)
-    damper = _damper(args)
+    damper = _damper(args, plant)
     out = sys.stdout
     models = [("airframe only", airframe_model(plant))]
     models += [(f"slosh, {f}", lateral_model(plant, f, merge_pairs=not args.no_merge))
