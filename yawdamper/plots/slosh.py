@@ -156,14 +156,14 @@ def plot_steady_shift_map(result: SteadyShiftMap, ax: Any = None, *, kind: str =
         out["points"] = marks
         ax.axhline(0.0, color="0.5", lw=0.5)
         ax.set_xlabel("tank pitch attitude (airplane plus incidence) [deg]")
-        ax.set_ylabel(r"steady fuel shift $\omega^2 e_f / g$")
+        ax.set_ylabel(r"steady fuel shift $\omega^2 e_f / g$ [-]")
         ax.legend(loc="best", fontsize="small")
     else:
         lim = max(float(np.max(np.abs(result.ratio))), 1e-12)
         cs = ax.contourf(att, dih, result.ratio.T, levels=np.linspace(-lim, lim, 21), cmap="RdBu_r")
         bnd = ax.contour(att, dih, result.ratio.T, levels=[-result.limit, result.limit],
                          colors="k", linewidths=1.5)
-        plt.colorbar(cs, ax=ax, label=r"$\omega^2 e_f / g$")
+        plt.colorbar(cs, ax=ax, label=r"steady fuel shift $\omega^2 e_f / g$ [-]")
         marks = []
         for k, (label, (g, th)) in enumerate(pts.items()):
             (mk,) = ax.plot([math.degrees(th)], [math.degrees(g)], "o" if k == 0 else "x", color="k",
@@ -266,7 +266,7 @@ def plot_real_root_study(study: RealRootStudy, ax: Any = None) -> dict[str, Any]
         rows = sorted((r for r in study.rows if r.length == a), key=lambda r: r.depth)
         d = np.array([r.depth for r in rows]) / _FT
         (lp,) = ax.plot(d, [r.published_largest for r in rows], "-o", color=f"C{k}",
-                        label=f"abzug1996 largest, {a / _FT:.0f} ft")
+                        label=f"eq. 13 as published, largest, {a / _FT:.0f} ft")
         (lc,) = ax.plot(d, [r.consistent_spiral for r in rows], "--s", color=f"C{k}", mfc="none",
                         label=f"consistent spiral, {a / _FT:.0f} ft")
         pub.append(lp)
@@ -275,8 +275,8 @@ def plot_real_root_study(study: RealRootStudy, ax: Any = None) -> dict[str, Any]
     paper = ax.axhline(0.053, color="k", lw=0.8, ls="-.", label="paper: 0.053 1/s (inboard, 3/4 full)")
     ax.axhline(0.0, color="0.5", lw=0.5)
     ax.set_xlabel("fuel depth [ft]")
-    ax.set_ylabel("largest real root [1/s]")
+    ax.set_ylabel("real root [1/s] (> 0: divergent)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="x-small")
-    ax.set_title("Published vs consistent: unstable real root")
+    ax.set_title("Largest real root: eq. 13 as published vs consistent spiral")
     return {"published": pub, "consistent": cons, "airframe": af, "paper": paper, "ax": ax}
