@@ -39,6 +39,7 @@ def plot_transient(result, signals=("beta", "phi"), ax=None, *, feet: bool = Tru
     y = np.asarray(res.outputs)
     t = np.asarray(res.time)
     lines = []
+    units: set[str] = set()
     for name in signals:
         if name not in labels:
             raise ValueError(f"no signal {name!r}; signals are {labels}")
@@ -53,7 +54,11 @@ def plot_transient(result, signals=("beta", "phi"), ax=None, *, feet: bool = Tru
         else:
             label = name
         lines += ax.plot(t, s, label=label)
+        units.add(label[label.rfind("[") + 1:-1] if label.endswith("]") else "")
     ax.set_xlabel("time [s]")
+    units.discard("")
+    if units:
+        ax.set_ylabel(" / ".join(sorted(units)))
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
     title = getattr(result, "description", None) or getattr(res, "title", "")
