@@ -10,5 +10,6 @@ from .criteria import (CriterionResult, HQAssessment, MarginRequirement, hq_leve
 from .envelope import Envelope, fuel_state, plant_at
 from .spec import CriteriaSpec, Design, GainSchedule, design_from_dict, load_design
 from .evaluate import EnvelopeEvaluation, PointEvaluation, evaluate_envelope, evaluate_point
-from .schedule import (ObjectiveSettings, ScheduleComparison, SweepResult, compare_schedule, fit_schedule,
-                       scheduled_design, sweep)
+from .schedule import (ObjectiveSettings, RobustFit, ScheduleComparison, SweepResult, compare_schedule,
+                       fit_schedule, robust_schedule, schedule_to_dict, schedule_to_jsbsim,
+                       schedule_to_statefbk, schedule_to_toml, scheduled_design, sweep)
