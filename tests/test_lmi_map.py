@@ -152,3 +152,92 @@ def test_initial_cells_split_at_fixity_and_schedule_breakpoints(plant):
     assert len(cells) == 4 * 4  # 3 fill cuts; dihedral: 2 fixity extremes + 1 breakpoint
     assert sum((c.upper[0] - c.lower[0]) * (c.upper[1] - c.lower[1]) for c in cells) == pytest.approx(
         (box.upper[0] - box.lower[0]) * (box.upper[1] - box.lower[1]), rel=1e-12)
+
+
+# -- gain schedules: the gain range as one more polytope coordinate (issue 5) ---------------
+@pytest.fixture(scope="module")
+def scheduled_design():
+    from yawdamper.design.spec import load_design
+    from .test_report_support import ROOT
+
+    return load_design(ROOT / "designs" / "scheduled.toml")
+
+
+def test_gain_parts_are_exactly_affine_in_the_gain(plant, scheduled_design):
+    # A(theta, k) = A0 + k E with the schedule's own gain reproduces the closed loop
+    fam = ClosedLoopFamily(plant, scheduled_design)
+    for th in ((0.45, math.radians(2.5)), (0.75, math.radians(2.2)), (0.05, math.radians(6.5))):
+        A, states, _ = fam.matrix(NAMES, th)
+        A0, E, st, _ = fam.gain_parts(NAMES, th, fam.structure_at(NAMES, th))
+        k = scheduled_design.damper_at(*th).gain_cr2144
+        assert st == states
+        np.testing.assert_allclose(A0 + k * E, A, rtol=1e-12, atol=1e-12)
+        assert np.count_nonzero(E) <= len(states)  # one servo row: rank one, few entries
+
+
+def test_scheduled_gain_range_is_exact(scheduled_design):
+    from yawdamper.robust.polytope import scheduled_gain_range
+
+    box = ParameterBox.fill_dihedral((0.33, 0.71), (math.radians(0.4), math.radians(4.6)))
+    gr = scheduled_gain_range(scheduled_design, box)
+    f, d = np.meshgrid(np.linspace(0.33, 0.71, 77), np.linspace(math.radians(0.4), math.radians(4.6), 85))
+    k = scheduled_design.schedule.gain_at(f, d)
+    # a dense grid never leaves the range, and reaches its ends (they are table entries here)
+    assert gr.lower <= k.min() + 1e-12 and k.max() <= gr.upper + 1e-12
+    assert k.min() == pytest.approx(gr.lower, abs=0.02) and k.max() == pytest.approx(gr.upper, abs=0.02)
+    assert all(v >= 0 for v in gr.variation) and max(gr.variation) > 0
+    assert scheduled_gain_range(BASELINE, box) is None  # no schedule: nothing to over-bound
+
+
+@pytest.fixture(scope="module")
+def scheduled_map(plant, scheduled_design):
+    # the box spans 6 x 9 breakpoint rectangles; sigma = -0.0215 1/s: the gravity-fixed
+    # closed loop (spiral about -0.0236) meets it, the sloshing one (about -0.018 .. -0.0197)
+    # does not, so both outcomes occur
+    box = ParameterBox.fill_dihedral((0.3, 0.9), (math.radians(-2.0), math.radians(7.0)))
+    cmap = certificate_map(plant, scheduled_design, box, sigma=-0.0215, max_depth=3, n_samples=3,
+                           bisect=False)
+    return box, cmap
+
+
+def test_scheduled_map_never_certifies_what_a_dense_grid_refutes(plant, scheduled_design, scheduled_map):
+    box, cmap = scheduled_map
+    n = cmap.counts
+    assert n["certified"] > 0 and n["violated"] > 0
+    # the over-bound path: no a-priori split at the 0.1-fill / 1-deg breakpoints
+    assert len(cmap.cells) < 6 * 9
+    assert all(c.gain_range is not None for c in cmap.cells if c.status == "certified")
+    fam = ClosedLoopFamily(plant, scheduled_design)
+    pts, vals = dense_max_real(fam, box, 13, 37)  # the actual scheduled gain at every point
+    for (f, d), v in zip(pts, vals):
+        cells = [c for c in cmap.cells
+                 if c.lower[0] <= f <= c.upper[0] and c.lower[1] <= d <= c.upper[1]]
+        assert cells
+        for c in cells:
+            if c.gain_range is not None:
+                k = scheduled_design.damper_at(f, d).gain_cr2144
+                assert c.gain_range[0] - 1e-12 <= k <= c.gain_range[1] + 1e-12
+        if v > cmap.sigma:
+            assert all(c.status != "certified" for c in cells), (f, math.degrees(d), v)
+    for c in cmap.violated:  # witnesses are real points with the schedule's gain
+        A, _, _ = fam.matrix(NAMES, c.witness)
+        assert np.linalg.eigvals(A).real.max() > cmap.sigma
+
+
+def test_scheduled_map_split_path_agrees(plant, scheduled_design):
+    # both schedule treatments certify the paper point's neighbourhood (T2 >= 20 s)
+    box = ParameterBox.fill_dihedral((0.65, 0.75), (math.radians(1.6), math.radians(2.4)))
+    over = certificate_map(plant, scheduled_design, box, max_depth=4, bisect=False)
+    split = certificate_map(plant, scheduled_design, box, max_depth=4, bisect=False, schedule="split")
+    assert over.passed and split.passed, (over.summary(), split.summary())
+    assert len(split.cells) >= 4  # split at 0.7 fill and at 2 deg first
+    with pytest.raises(yd.InputError, match="schedule"):
+        certificate_map(plant, scheduled_design, box, schedule="table")
+
+
+@pytest.mark.slow
+def test_full_envelope_scheduled_passes_fast(plant, scheduled_design):
+    # issue 5: the scheduled design's full map, under 60 s (serial here; about 45 s measured)
+    cmap = certificate_map(plant, scheduled_design, max_depth=14, bisect=False)
+    assert cmap.passed, cmap.summary()
+    assert cmap.elapsed < 120.0  # generous: shared CI machines

@@ -6,10 +6,11 @@ than the handling-qualities limit, and that the Dutch roll keeps its damping the
 
 Parameter boxes and models (:mod:`yawdamper.robust.polytope`)
     ParameterBox, ClosedLoopFamily, AffineModel, affine_overbound, reduce_heading,
-    FixityBoundary, fixity_boundaries, cell_structures, resolve_damper
+    FixityBoundary, fixity_boundaries, cell_structures, resolve_damper, GainRange,
+    scheduled_gain_range
 Certificates (:mod:`yawdamper.robust.lmi`, cvxpy + Clarabel, re-checked)
     LMICertificate, quadratic_stability, parameter_dependent_stability, damping_cone,
-    certify_decay, best_decay_rate, modal_projection
+    certify_decay, best_decay_rate, modal_projection, lyapunov_candidate
 Branch and bound (:mod:`yawdamper.robust.bnb`)
     CellResult, CertificateMap, certificate_map, lmi_criteria, sigma_from_t2
 
@@ -18,16 +19,17 @@ Plots are in :mod:`yawdamper.plots.lmi` (``plot_certificate_map``).
 
 from .bnb import (T2_LEVEL1_CLASS_III, ZETA_LEVEL1_CLASS_III_C, CellResult, CertificateMap,
                   certificate_map, lmi_criteria, sigma_from_t2)
-from .lmi import (LMICertificate, best_decay_rate, certify_decay, damping_cone, modal_projection,
-                  parameter_dependent_stability, quadratic_stability)
-from .polytope import (AffineModel, ClosedLoopFamily, FixityBoundary, ParameterBox, affine_overbound,
-                       cell_structures, fixity_boundaries, reduce_heading, resolve_damper)
+from .lmi import (LMICertificate, best_decay_rate, certify_decay, damping_cone, lyapunov_candidate,
+                  modal_projection, parameter_dependent_stability, quadratic_stability)
+from .polytope import (AffineModel, ClosedLoopFamily, FixityBoundary, GainRange, ParameterBox,
+                       affine_overbound, cell_structures, fixity_boundaries, reduce_heading,
+                       resolve_damper, scheduled_gain_range)
 
 __all__ = [
     "AffineModel", "CellResult", "CertificateMap", "ClosedLoopFamily", "FixityBoundary",
-    "LMICertificate", "ParameterBox", "T2_LEVEL1_CLASS_III", "ZETA_LEVEL1_CLASS_III_C",
+    "GainRange", "LMICertificate", "ParameterBox", "T2_LEVEL1_CLASS_III", "ZETA_LEVEL1_CLASS_III_C",
     "affine_overbound", "best_decay_rate", "cell_structures", "certificate_map", "certify_decay",
-    "damping_cone", "fixity_boundaries", "lmi_criteria", "modal_projection",
+    "damping_cone", "fixity_boundaries", "lmi_criteria", "lyapunov_candidate", "modal_projection",
     "parameter_dependent_stability", "quadratic_stability", "reduce_heading", "resolve_damper",
-    "sigma_from_t2",
+    "scheduled_gain_range", "sigma_from_t2",
 ]

@@ -48,8 +48,8 @@ from ..errors import InputError
 from ..modes import mode_table
 from ..plant import Plant
 from .lmi import LMICertificate, best_decay_rate, certify_decay, damping_cone, modal_projection
-from .polytope import (AffineModel, ClosedLoopFamily, FixityBoundary, ParameterBox, Structure,
-                       affine_overbound, cell_structures, fixity_boundaries)
+from .polytope import (AffineModel, ClosedLoopFamily, FixityBoundary, GainRange, ParameterBox, Structure,
+                       affine_overbound, cell_structures, fixity_boundaries, scheduled_gain_range)
 
 Criterion = Literal["spiral_decay", "dutch_roll_damping"]
 Status = Literal["certified", "violated", "inconclusive"]
@@ -112,6 +112,9 @@ class CellResult:
         Smallest Dutch roll damping on the witness grid.
     psi_removed : bool
         The heading integrator was removed (decoupled) in every structure.
+    gain_range : tuple of float or None
+        ``(lower, upper)`` of a scheduled gain [s, CR-2144] that the certificate covers
+        as an uncertain coordinate (``schedule="overbound"``); None otherwise.
     note : str
     """
 
@@ -133,6 +136,7 @@ class CellResult:
     sample_max_real: float = float("nan")
     sample_min_zeta: float = float("nan")
     psi_removed: bool = True
+    gain_range: tuple[float, float] | None = None
     note: str = ""
 
     @property
@@ -260,6 +264,7 @@ class _Context:
     bisect: bool
     bisect_tol: float
     methods: tuple[str, ...]
+    gain_overbound: bool = False
     extra: dict = field(default_factory=dict)
 
 
@@ -318,9 +323,10 @@ def _cone_applies(model: AffineModel, zeta_min: float) -> tuple[bool, complex | 
     return ok, dr
 
 
-def _certify_structure(ctx: _Context, box: ParameterBox, s: Structure, cache: dict, depth: int
+def _certify_structure(ctx: _Context, box: ParameterBox, s: Structure, cache: dict, depth: int,
+                       gain: GainRange | None = None
                        ) -> tuple[bool, LMICertificate | None, AffineModel, str, bool, float]:
-    model = affine_overbound(ctx.family, box, s, n=ctx.n_samples, cache=cache)
+    model = affine_overbound(ctx.family, box, s, n=ctx.n_samples, cache=cache, gain_range=gain)
     if ctx.criterion == "spiral_decay":
         # the costlier, less conservative methods are tried only before giving up
         methods = ctx.methods if depth >= ctx.max_depth else ctx.methods[:1]
@@ -350,10 +356,13 @@ def _process(args: tuple[_Context, ParameterBox, int], cache: dict | None = None
     if viol is not None:
         return replace(viol, depth=depth)
     structs = cell_structures(ctx.family, box, ctx.boundaries, n=ctx.n_samples)
+    gain = (scheduled_gain_range(ctx.family.design, box, (ctx.family.nominal("fill"),
+                                                          ctx.family.nominal("dihedral")))
+            if ctx.gain_overbound else None)
     certs, models, methods, rig, bests = [], [], [], True, []
     ok_all = True
     for s in structs:
-        ok, cert, model, meth, rigorous, best = _certify_structure(ctx, box, s, cache, depth)
+        ok, cert, model, meth, rigorous, best = _certify_structure(ctx, box, s, cache, depth, gain)
         certs.append(cert)
         models.append(model)
         methods.append(meth)
@@ -367,7 +376,8 @@ def _process(args: tuple[_Context, ParameterBox, int], cache: dict | None = None
                   solver_status="+".join(c.status if c else "none" for c in certs),
                   recheck_margin=min((c.recheck_margin for c in certs if c), default=float("nan")),
                   eps=max((m.eps for m in models), default=float("nan")), sample_max_real=worst_re,
-                  sample_min_zeta=worst_z, psi_removed=all(m.psi_removed for m in models))
+                  sample_min_zeta=worst_z, psi_removed=all(m.psi_removed for m in models),
+                  gain_range=None if gain is None else (gain.lower, gain.upper))
     if ok_all:
         sig = max(bests) if bests and all(math.isfinite(b) for b in bests) else float("nan")
         return CellResult(status="certified", rigorous=rig, sigma_certified=sig, **common)
@@ -377,15 +387,25 @@ def _process(args: tuple[_Context, ParameterBox, int], cache: dict | None = None
         if bad is not None and not bad.conclusive:
             why += f" (solver status {bad.status}, re-check margin {bad.recheck_margin:.3g})"
         return CellResult(status="inconclusive", note=why, rigorous=rig, **common)
-    return _split_axis(box, ctx.root, models[-1])
+    return _split_axis(box, ctx.root, models[-1], gain)
 
 
-def _split_axis(box: ParameterBox, root: ParameterBox, model: AffineModel) -> int:
+def _split_axis(box: ParameterBox, root: ParameterBox, model: AffineModel,
+                gain: GainRange | None = None) -> int:
     """Axis to split: where the failing affine model varies most (slope norm times the
-    affine fit's sensitivity), falling back to the longest side relative to the root."""
-    if len(model.slopes) and model.eps > 0:
-        norms = [float(np.linalg.norm(S, 2)) for S in model.slopes]
-        if max(norms) > 0:
+    affine fit's sensitivity), falling back to the longest side relative to the root.
+
+    A scheduled gain's slope ``||dA/dk||`` times the gain's change along an axis
+    (:attr:`GainRange.variation`) counts for that axis: splitting there narrows the
+    gain range of the children.
+    """
+    na = len(model.active)
+    if len(model.slopes) and (model.eps > 0 or len(model.slopes) > na):
+        norms = [float(np.linalg.norm(S, 2)) for S in model.slopes[:na]]
+        if gain is not None and len(model.slopes) > na and gain.half_width > 0:
+            e_norm = float(np.linalg.norm(model.slopes[na], 2)) / gain.half_width
+            norms = [v + e_norm * gain.variation[i] for v, i in zip(norms, model.active)]
+        if norms and max(norms) > 0:
             cand = model.active[int(np.argmax(norms))]
             # never let a side shrink below 1/64 of the longest one (keeps cells sane)
             widths = [(box.upper[i] - box.lower[i]) / (root.upper[i] - root.lower[i])
@@ -455,7 +475,8 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
                     bisect: bool = True, bisect_tol: float = 2e-3,
                     methods: tuple[str, ...] = ("quadratic", "parameter_dependent"),
                     allow_inconclusive: bool = False, executor: Executor | None = None,
-                    merge_pairs: bool = True, sigma: float | None = None) -> CertificateMap:
+                    merge_pairs: bool = True, sigma: float | None = None,
+                    schedule: Literal["overbound", "split"] = "overbound") -> CertificateMap:
     """Branch-and-bound certificate map of a design over a parameter box.
 
     Parameters
@@ -500,6 +521,15 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
     sigma : float, optional
         Decay bound [1/s] overriding ``ln 2 / t2_min`` (e.g. a negative value to demand
         convergence); the map then reports ``t2_min = ln 2 / sigma`` (inf for ``sigma <= 0``).
+    schedule : {"overbound", "split"}
+        How a gain schedule (bilinear table of the gain alone, the washout fixed) is
+        handled.  ``"overbound"`` (default): the box is not split at the breakpoints;
+        on every cell the gain's exact range (:func:`~yawdamper.robust.polytope.scheduled_gain_range`)
+        becomes one more polytope coordinate, which is exact because the closed loop is
+        affine in the gain (``A = A_0 + k E``, :meth:`ClosedLoopFamily.gain_parts`), and a
+        cell is split only when its certificate fails.  ``"split"``: split the box at
+        every breakpoint first and fit the interpolated gain with the plant.  A schedule
+        of the washout, or a design without a table, always uses ``"split"``'s path.
 
     Returns
     -------
@@ -530,7 +560,11 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
         dr = getattr(env, "dihedral_range", None)
         box = ParameterBox.fill_dihedral(tuple(fr) if fr else (0.0, 1.0),
                                          tuple(dr) if dr else (math.radians(-2.0), math.radians(7.0)))
+    if schedule not in ("overbound", "split"):
+        raise InputError("schedule must be 'overbound' or 'split'", key="schedule", value=schedule)
     family = ClosedLoopFamily(plant, design, tanks=tuple(tanks), formulation=form, merge_pairs=merge_pairs)
+    overbound = schedule == "overbound" and scheduled_gain_range(
+        design, box, (family.nominal("fill"), family.nominal("dihedral"))) is not None
     bnds: tuple[FixityBoundary, ...] = ()
     if "fill" in box.names or "dihedral" in box.names:
         iD = box.index("dihedral") if "dihedral" in box.names else None
@@ -540,8 +574,8 @@ def certificate_map(plant: Plant, design: Any, box: ParameterBox | None = None, 
         bnds = fixity_boundaries(plant, tanks, dihedral_range=rng)
     ctx = _Context(family=family, root=box, boundaries=bnds, criterion=criterion, sigma=sigma,
                    zeta_min=zeta_min, max_depth=max_depth, n_samples=n_samples, bisect=bisect,
-                   bisect_tol=bisect_tol, methods=tuple(methods))
-    frontier = [(b, 0) for b in _initial_cells(box, bnds, _schedule_cuts(design))]
+                   bisect_tol=bisect_tol, methods=tuple(methods), gain_overbound=overbound)
+    frontier = [(b, 0) for b in _initial_cells(box, bnds, {} if overbound else _schedule_cuts(design))]
     cache: dict = {}  # closed-loop matrices shared by parent and child cells (serial runs)
     done: list[CellResult] = []
     while frontier:

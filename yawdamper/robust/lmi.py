@@ -54,6 +54,7 @@ from typing import Literal
 
 import cvxpy as cp
 import numpy as np
+import scipy.linalg
 
 from ..errors import InputError
 from .polytope import AffineModel
@@ -448,13 +449,67 @@ def _finish(kind, status, verts, P, P_slopes, bound, sigma, zeta_min, eps, delta
                           condition=cond, n_vertices=nv, solve_time=dt)
 
 
+def lyapunov_candidate(model: AffineModel, sigma: float) -> LMICertificate:
+    """Quadratic decay certificate from the centre's Lyapunov matrix, checked at every vertex.
+
+    ``P`` solves ``(A0 - sigma I)^T P + P (A0 - sigma I) = -I`` (Bartels-Stewart,
+    :func:`scipy.linalg.solve_continuous_lyapunov`), scaled to ``min eig P = 1``.  It is a
+    *candidate* only; it certifies exactly when the re-check of the SDP certificate
+    passes with it: ``P > 0`` and, at every vertex ``A_i``,
+    ``A_i^T P + P A_i - 2 sigma P + 2 eps ||P|| I <= -RECHECK * DELTA * I`` (Boyd et al.
+    1994, sec. 5.1; the vertex conditions suffice because the block is affine in
+    ``A``).  On small cells the centre's ``P`` usually works, which saves the SDP solve.
+
+    Parameters
+    ----------
+    model : AffineModel
+    sigma : float
+        Decay bound [1/s].
+
+    Returns
+    -------
+    LMICertificate
+        ``kind = "quadratic"``, ``status = "lyapunov"``; ``conclusive`` only when
+        certified (a failed candidate proves nothing).
+    """
+    t0 = time.perf_counter()
+    n = model.n
+    verts = model.vertices()
+    P = None
+    margin = float("-inf")
+    try:
+        with np.errstate(all="ignore"):
+            X = scipy.linalg.solve_continuous_lyapunov((model.A0 - sigma * np.eye(n)).T, -np.eye(n))
+        X = _sym(X)
+        ev = np.linalg.eigvalsh(X)
+        if np.all(np.isfinite(X)) and ev.min() > 0:
+            P = X / ev.min()
+    except (np.linalg.LinAlgError, ValueError, scipy.linalg.LinAlgError):
+        P = None
+    cond = float("nan")
+    if P is not None:
+        ev = np.linalg.eigvalsh(P)
+        cond = float(ev.max() / ev.min())
+        pn = float(ev.max())
+        checks = [float(ev.min())] + [-np.linalg.eigvalsh(_decay_block(A, P, sigma, model.eps, pn)).max()
+                                      for A in verts]
+        margin = float(min(checks))
+    ok = P is not None and margin >= RECHECK * DELTA
+    return LMICertificate(kind="quadratic", certified=bool(ok), status="lyapunov", conclusive=bool(ok),
+                          sigma=float(sigma), zeta_min=float("nan"), eps=float(model.eps),
+                          recheck_margin=margin, delta=DELTA, P=P, P_slopes=None,
+                          bound=float("nan") if P is None else float(np.linalg.norm(P, 2)),
+                          condition=cond, n_vertices=len(verts), solve_time=time.perf_counter() - t0)
+
+
 def certify_decay(model: AffineModel, sigma: float, methods: tuple[Method, ...] = ("quadratic",
-                                                                                 "parameter_dependent")
-                  ) -> LMICertificate:
+                                                                                 "parameter_dependent"),
+                  young: bool = True) -> LMICertificate:
     """Try the decay-rate certificate with each method in turn; return the first that certifies.
 
-    ``"quadratic"`` tries the norm error bound, then Young's form.  Returns the last
-    attempt if none certifies.
+    ``"quadratic"`` tries the centre's Lyapunov matrix (:func:`lyapunov_candidate`, no
+    solver), then the norm error bound, then Young's form.  Returns the last attempt
+    if none certifies.
 
     Parameters
     ----------
@@ -462,6 +517,9 @@ def certify_decay(model: AffineModel, sigma: float, methods: tuple[Method, ...] 
     sigma : float
         Decay bound [1/s].
     methods : tuple of {"quadratic", "parameter_dependent"}
+    young : bool
+        Also try Young's form of the error bound (2n x 2n blocks, several times the
+        cost of the norm form) when the norm form fails.
 
     Returns
     -------
@@ -470,8 +528,11 @@ def certify_decay(model: AffineModel, sigma: float, methods: tuple[Method, ...] 
     cert = None
     for m in methods:
         if m == "quadratic":
+            cert = lyapunov_candidate(model, sigma)
+            if cert.certified:
+                return cert
             cert = quadratic_stability(model, sigma)
-            if not cert.certified and model.eps > 0:
+            if not cert.certified and model.eps > 0 and young:
                 cert = quadratic_stability(model, sigma, error_bound="young")
         else:
             cert = parameter_dependent_stability(model, sigma)

@@ -344,6 +344,57 @@ class ClosedLoopFamily:
         states : tuple of str
         psi_removed : bool
         """
+        sys, damper = self._system(names, theta, structure)
+        A, states = closed_loop_matrix(sys, damper)
+        self._verify(sys, damper, A, states)
+        return reduce_heading(A, states)
+
+    def gain_parts(self, names: Sequence[str], theta: Sequence[float], structure: Structure | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...], bool]:
+        """The closed loop at ``theta`` split as ``A(k) = A_0 + k E`` in the CR-2144 gain ``k``.
+
+        The yaw damper law ``delta_r_cmd = k s/(s + a) r`` enters the closed-loop state
+        matrix linearly (the servo row of :func:`closed_loop_matrix`), so for a fixed
+        washout and servo ``A`` is exactly affine in ``k``.  The washout is the design's
+        at ``theta``; its gain is replaced by 0 and by 1.
+
+        Parameters
+        ----------
+        names, theta : parameter names and values.
+        structure : tuple of str, optional
+            As for :meth:`matrix`.
+
+        Returns
+        -------
+        A0 : ndarray
+            Closed loop with ``k = 0`` (heading removed where decoupled).
+        E : ndarray
+            ``dA/dk`` [1/s per s].
+        states : tuple of str
+        psi_removed : bool
+        """
+        sys, damper = self._system(names, theta, structure)
+        unit = replace(damper, gain=1.0, convention="cr2144")
+        A1, states = closed_loop_matrix(sys, unit)
+        A0, _ = closed_loop_matrix(sys, replace(unit, gain=0.0))
+        self._verify(sys, unit, A1, states)
+        R1, st, rem = reduce_heading(A1, states)
+        R0, st0, rem0 = reduce_heading(A0, states)
+        if st0 != st or rem0 != rem:  # the gain never enters the heading column
+            raise RuntimeError("heading reduction depends on the yaw damper gain")
+        return R0, R1 - R0, st, rem
+
+    def _verify(self, sys: Any, damper: YawDamper, A: np.ndarray, states: tuple[str, ...]) -> None:
+        if len(states) not in self._checked:
+            # the fast assembly must equal yawdamper.loop.closed_loop (checked once per size)
+            cl = closed_loop(sys, damper)
+            if tuple(cl.state_labels) != states or not np.allclose(cl.A, A, rtol=1e-12, atol=1e-12):
+                raise RuntimeError("closed_loop_matrix disagrees with yawdamper.loop.closed_loop")
+            self._checked.add(len(states))
+
+    def _system(self, names: Sequence[str], theta: Sequence[float], structure: Structure | None
+                ) -> tuple[Any, YawDamper]:
+        """Open-loop lateral model of ``structure`` at ``theta`` and the design's damper there."""
         p = self.plant_at(names, theta)
         if structure is None:
             els = slosh_elements(p, merge_pairs=self.merge_pairs)
@@ -361,15 +412,7 @@ class ClosedLoopFamily:
                                  key="structure", value=structure)
         sys = lateral_model(p, self.formulation, merge_pairs=self.merge_pairs, elements=els)
         f, d = self.fill_dihedral(names, theta)
-        damper = self.damper_fn(f, d)
-        A, states = closed_loop_matrix(sys, damper)
-        if len(states) not in self._checked:
-            # the fast assembly must equal yawdamper.loop.closed_loop (checked once per size)
-            cl = closed_loop(sys, damper)
-            if tuple(cl.state_labels) != states or not np.allclose(cl.A, A, rtol=1e-12, atol=1e-12):
-                raise RuntimeError("closed_loop_matrix disagrees with yawdamper.loop.closed_loop")
-            self._checked.add(len(states))
-        return reduce_heading(A, states)
+        return sys, self.damper_fn(f, d)
 
 
 def closed_loop_matrix(plant_sys, damper: YawDamper) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -427,6 +470,91 @@ def reduce_heading(A: np.ndarray, states: tuple[str, ...], rtol: float = 1e-12
         keep = [j for j in range(len(states)) if j != i]
         return A[np.ix_(keep, keep)], tuple(states[j] for j in keep), True
     return A, states, False
+
+
+# -- scheduled gain -----------------------------------------------------------------
+@dataclass(frozen=True)
+class GainRange:
+    """Range of a scheduled yaw damper gain (CR-2144 convention) over a cell.
+
+    Attributes
+    ----------
+    lower, upper : float
+        Smallest and largest gain on the cell [s] (exact for bilinear interpolation).
+    variation : tuple of float
+        Per box axis, half the largest change of the gain along that axis alone [s]
+        (0 for axes the schedule does not depend on); used to choose a split axis.
+    """
+
+    lower: float
+    upper: float
+    variation: tuple[float, ...]
+
+    @property
+    def centre(self) -> float:
+        """Mid-range gain [s]."""
+        return 0.5 * (self.lower + self.upper)
+
+    @property
+    def half_width(self) -> float:
+        """Half the range [s]."""
+        return 0.5 * (self.upper - self.lower)
+
+
+def scheduled_gain_range(design: Any, box: ParameterBox,
+                         nominal: tuple[float, float] | None = None) -> GainRange | None:
+    """Exact range of a bilinearly interpolated gain schedule over a cell.
+
+    Bilinear interpolation of a table is bilinear on every rectangle between
+    breakpoints (and constant along an axis where the inputs are clamped to the
+    table), so its extremes over the cell are among its values at the cell corners,
+    at the breakpoints inside the cell and where breakpoint lines cross the cell's
+    edges; all of these are evaluated.
+
+    Parameters
+    ----------
+    design : object
+        A ``yawdamper.design.spec.Design``: it needs ``schedule`` (a ``GainSchedule``
+        with ``fill``, ``dihedral``, ``gain_at`` and ``washout``) and ``damper_at``.
+    box : ParameterBox
+    nominal : tuple of float, optional
+        ``(fill, dihedral)`` for parameters the box does not span.
+
+    Returns
+    -------
+    GainRange or None
+        None when the design has no schedule, or schedules the washout too (then the
+        closed loop is not affine in a single scheduled quantity).
+    """
+    sched = getattr(design, "schedule", None)
+    if sched is None or not hasattr(design, "damper_at") or getattr(sched, "washout", None) is not None:
+        return None
+    if not all(hasattr(sched, k) for k in ("fill", "dihedral", "gain_at")):
+        return None
+    f_nom, d_nom = nominal if nominal is not None else (0.5, 0.0)
+
+    def axis_points(name: str, bps: np.ndarray, nom: float) -> np.ndarray:
+        if name not in box.names:
+            return np.array([nom])
+        i = box.index(name)
+        lo, hi = box.lower[i], box.upper[i]
+        inside = [float(b) for b in np.atleast_1d(bps) if lo < b < hi]
+        return np.unique(np.array([lo, hi] + inside))
+
+    F = axis_points("fill", sched.fill, f_nom)
+    D = axis_points("dihedral", sched.dihedral, d_nom)
+    ff, dd = np.meshgrid(F, D, indexing="ij")
+    probe = design.damper_at(float(F[0]), float(D[0]))
+    sign = replace(probe, gain=1.0).gain_cr2144
+    V = sign * np.asarray(sched.gain_at(ff, dd), dtype=float).reshape(ff.shape)
+    if not math.isclose(V[0, 0], probe.gain_cr2144, rel_tol=1e-12, abs_tol=1e-12):
+        raise RuntimeError("schedule table and damper_at disagree")
+    var = [0.0] * len(box.names)
+    if "fill" in box.names:
+        var[box.index("fill")] = 0.5 * float(np.max(V.max(axis=0) - V.min(axis=0)))
+    if "dihedral" in box.names:
+        var[box.index("dihedral")] = 0.5 * float(np.max(V.max(axis=1) - V.min(axis=1)))
+    return GainRange(lower=float(V.min()), upper=float(V.max()), variation=tuple(var))
 
 
 # -- fixity boundaries -----------------------------------------------------------------
@@ -605,6 +733,11 @@ class AffineModel:
     sample_max_real : float
         Largest real part of the eigenvalues at the samples (of this structure's family).
     n_samples : int
+    gain : tuple of float or None
+        ``(lower, upper)`` of a scheduled yaw damper gain [s] treated as one more
+        uncertain coordinate: then the last slope is ``dA/dk`` times the gain's half
+        range, and ``A0`` is taken at the mid-range gain.  None: the slopes are the
+        box axes ``active`` only.
     """
 
     A0: np.ndarray
@@ -619,6 +752,7 @@ class AffineModel:
     active: tuple[int, ...] = ()
     sample_max_real: float = float("nan")
     n_samples: int = 0
+    gain: tuple[float, float] | None = None
 
     @property
     def n(self) -> int:
@@ -675,7 +809,8 @@ def warped_point(box: ParameterBox, z: Sequence[float]) -> np.ndarray:
 def affine_overbound(family: ClosedLoopFamily, box: ParameterBox, structure: Structure,
                      n: int | None = None, safety: float = 2.0,
                      cache: dict | None = None, warp: bool = True,
-                     scale: np.ndarray | None = None) -> AffineModel:
+                     scale: np.ndarray | None = None, gain_range: GainRange | None = None
+                     ) -> AffineModel:
     """Fit an affine model of the closed loop of ``structure`` on ``box`` and bound its error.
 
     Parameters
@@ -694,6 +829,15 @@ def affine_overbound(family: ClosedLoopFamily, box: ParameterBox, structure: Str
         Sample and fit in ``sqrt(fill)`` rather than fill (:func:`warped_point`).
     scale : ndarray, optional
         Diagonal balancing similarity; default :meth:`ClosedLoopFamily.reference_scale`.
+    gain_range : GainRange, optional
+        For a gain-scheduled design: the gain's range on the cell
+        (:func:`scheduled_gain_range`).  The closed loop is exactly affine in the gain,
+        ``A(theta, k) = A_0(theta) + k E`` (:meth:`ClosedLoopFamily.gain_parts`), so the
+        samples are taken at the mid-range gain, where ``A`` is as smooth in ``theta`` as
+        the plant (no interpolation kinks), and the gain becomes one more polytope
+        coordinate with slope ``E`` times its half range and no error.  The model then
+        covers every gain in the range at every point of the cell, which includes the
+        schedule's own gain.
 
     Returns
     -------
@@ -705,18 +849,26 @@ def affine_overbound(family: ClosedLoopFamily, box: ParameterBox, structure: Str
         n = 5 if k <= 2 else 3
     Z = box.grid(n)
     mats = []
+    Es = []
     states = None
     psi = None
+    kc = gain_range.centre if gain_range is not None else 0.0
     for z in Z:
         th = tuple(warped_point(box, z) if warp else box.point(z))
-        key = (th, structure)
+        key = (th, structure) if gain_range is None else (th, structure, "gain_parts")
         if cache is not None and key in cache:
             res = cache[key]
         else:
-            res = family.matrix(box.names, th, structure)
+            res = (family.matrix(box.names, th, structure) if gain_range is None
+                   else family.gain_parts(box.names, th, structure))
             if cache is not None:
                 cache[key] = res
-        A, st, rem = res
+        if gain_range is None:
+            A, st, rem = res
+        else:
+            A0k, E, st, rem = res
+            A = A0k + kc * E
+            Es.append(E)
         if states is None:
             states, psi = st, rem
         elif st != states:
@@ -754,7 +906,19 @@ def affine_overbound(family: ClosedLoopFamily, box: ParameterBox, structure: Str
     eps = eps_s + infl
     if eps <= 1e-13 * max(np.linalg.norm(coef[0]), 1.0):
         eps = 0.0
+    slopes = coef[1:]
+    gain = None
+    if gain_range is not None:
+        gain = (gain_range.lower, gain_range.upper)
+        Eb = np.array(Es) / s[None, :, None] * s[None, None, :]
+        Ebar = Eb.mean(axis=0)
+        dE = max(float(np.linalg.norm(e - Ebar, 2)) for e in Eb)
+        if dE > 1e-9 * max(float(np.linalg.norm(Ebar, 2)), 1.0):
+            # dA/dk is built from the servo, the washout and the yaw-rate output only
+            raise RuntimeError("dA/dk varies inside the cell: the closed loop is not affine in the gain")
+        if gain_range.half_width > 0:
+            slopes = np.concatenate([slopes, (gain_range.half_width * Ebar)[None]], axis=0)
     smr = max(float(np.max(np.linalg.eigvals(A).real)) for A in mats)
-    return AffineModel(A0=coef[0], slopes=coef[1:], eps=eps, eps_sampled=eps_s, scale=s,
+    return AffineModel(A0=coef[0], slopes=slopes, eps=eps, eps_sampled=eps_s, scale=s,
                        states=tuple(states or ()), structure=tuple(structure), psi_removed=bool(psi),
-                       box=box, active=act, sample_max_real=smr, n_samples=len(Z))
+                       box=box, active=act, sample_max_real=smr, n_samples=len(Z), gain=gain)
