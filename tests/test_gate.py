@@ -109,15 +109,23 @@ def test_gate_malformed_design(designs, capsys):
     assert not junit.exists()
 
 
+@pytest.mark.slow
 def test_shipped_designs_have_their_recorded_outcome(tmp_path, capsys):
     """What the project's CI checks: every shipped design gives the outcome its file records."""
     from .test_report_support import ROOT
     designs = sorted(str(p) for p in (ROOT / "designs").glob("*.toml"))
     assert len(designs) >= 3
     junit = tmp_path / "shipped.xml"
-    rc = main([str(PLANT), *designs, "--check-expected", "--quick", "--junit", str(junit), "--no-progress"])
+    # quick envelope grid, but the LMI map deep enough to be conclusive (--quick alone leaves
+    # lmi_spiral_decay inconclusive, i.e. failed, for every design); 2 spawned workers: about
+    # 2 min on 2 cores (4 min serially)
+    rc = main([str(PLANT), *designs, "--check-expected", "--quick", "--lmi-depth", "14", "--jobs", "2",
+               "--junit", str(junit), "--no-progress"])
     out = capsys.readouterr()
     assert rc == 0, out.out + out.err
     root = ET.parse(junit).getroot()
     assert len(root.findall("testsuite")) == len(designs)
     assert root.get("failures") == "0"
+    # the LMI certificate is gated for every shipped design (issue 6)
+    cases = _cases(junit)
+    assert all((s.get("name"), "lmi_spiral_decay") in cases for s in root.findall("testsuite"))

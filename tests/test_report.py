@@ -182,11 +182,15 @@ def test_full_run_on_shipped_designs(tmp_path):
     from .test_report_support import ROOT
     designs = sorted(str(p) for p in (ROOT / "designs").glob("*.toml"))
     t0 = time.perf_counter()
-    rc = main([str(PLANT), *designs, "-o", str(tmp_path / "full"), "--no-progress"])
+    rc = main([str(PLANT), *designs, "-o", str(tmp_path / "full"), "--jobs", "2", "--no-progress"])
     elapsed = time.perf_counter() - t0
     assert rc == 0
     assert sorted(p.name for p in (tmp_path / "full").iterdir()) == ["report.html", "report.pdf", "results.json"]
     data = json.loads((tmp_path / "full" / "results.json").read_text(encoding="utf-8"))
     assert not data["options"]["quick"]
     assert all(s["status"] == "ok" for d in data["designs"] for s in d["sections"].values())
-    print(f"full design-report run: {elapsed:.1f} s")  # the target is under 5 minutes
+    print(f"full design-report run: {elapsed:.1f} s")  # the target is under 5 minutes on 2 cores
+    lmi = {d["name"]: {c["name"]: c["status"] == "pass" for c in d["criteria"]} for d in data["designs"]}
+    # the full run's LMI maps are conclusive: the same verdicts as the gate test records
+    assert lmi["abzug1996-baseline"]["lmi_spiral_decay"] and lmi["scheduled"]["lmi_spiral_decay"]
+    assert not lmi["abzug1996-baseline-published-model"]["lmi_spiral_decay"]

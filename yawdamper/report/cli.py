@@ -15,6 +15,7 @@ file, so a failed run leaves the previous report intact.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import shutil
 import sys
@@ -55,7 +56,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", default="html,pdf,json",
                    help="comma-separated subset of html,pdf,json (default: all three)")
     p.add_argument("--quick", action="store_true",
-                   help="coarse grids for a fast look (6 x 5 envelope, 50 gains, LMI depth 1, 30-s transient)")
+                   help="coarse grids for a fast look (6 x 5 envelope, 50 gains, LMI depth 4 -- too shallow "
+                        "to certify the spiral criterion, see --lmi-depth -- 30-s transient)")
+    p.add_argument("--lmi-depth", type=int, default=None, metavar="N",
+                   help="depth limit of the spiral-decay LMI map (default 14, --quick 4); 14 is conclusive "
+                        "for the shipped designs")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--gate", action="store_true",
                    help="evaluate every design over its envelope against its criteria; exit 0 if all "
@@ -137,7 +142,10 @@ def write_outputs(report: ReportRecord, outdir: str | os.PathLike, formats: Sequ
 def _executor(jobs: int) -> Executor | None:
     if jobs < 1:
         raise InputError("--jobs must be >= 1", key="--jobs", value=jobs)
-    return ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    # spawn, not fork: a child forked after this process has solved LMIs can hang on the
+    # solver's inherited thread state (yawdamper.robust.certificate_map)
+    return (ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
+            if jobs > 1 else None)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -169,8 +177,11 @@ def main(argv: list[str] | None = None) -> int:
         formats = _formats(args.format)
         executor = _executor(args.jobs)
         sections = GATE_SECTIONS if (gating and not args.outdir) else ReportOptions().sections
+        extra = {} if args.lmi_depth is None else {"lmi_depth": args.lmi_depth}
+        if args.lmi_depth is not None and not 0 <= args.lmi_depth <= 20:
+            raise InputError("--lmi-depth must be 0..20", key="--lmi-depth", value=args.lmi_depth)
         options = ReportOptions.make(quick=args.quick, executor=executor,
-                                     progress=not args.no_progress, sections=sections)
+                                     progress=not args.no_progress, sections=sections, **extra)
         pre = Progress(2, enabled=options.progress)
         pre.step(f"reading {args.plant}")
         plant = load_plant(args.plant)

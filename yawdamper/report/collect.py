@@ -64,7 +64,13 @@ class ReportOptions:
     n_fuel : int
         Points of the fuel mass locus.
     lmi_depth : int
-        Branch-and-bound depth limit of the LMI certificate map.
+        Branch-and-bound depth limit of the spiral-decay LMI map (``lmi_spiral_decay``).
+        14 certifies the shipped designs (the deepest cells are near the empty tank);
+        ``--quick`` uses 4, which leaves cells inconclusive (a failure of the criterion).
+    lmi_damping_depth : int
+        Depth limit of the Dutch roll damping-cone map (``lmi_dutch_roll_damping``; shown,
+        not required by the shipped designs: it stays mostly inconclusive where the fuel
+        sloshes, so deeper splits cost time without a verdict).
     t_end : float
         Length of the nonlinear rudder-pulse transient [s].
     executor : concurrent.futures.Executor or None
@@ -79,7 +85,8 @@ class ReportOptions:
     envelope_shape: tuple[int, int] | None = None
     n_gains: int = 400
     n_fuel: int = 200
-    lmi_depth: int = 3
+    lmi_depth: int = 14
+    lmi_damping_depth: int = 3
     t_end: float = 60.0
     executor: Executor | None = field(default=None, compare=False)
     progress: bool = True
@@ -89,15 +96,16 @@ class ReportOptions:
     @classmethod
     def make(cls, quick: bool = False, **changes: Any) -> "ReportOptions":
         """Default options for a quick or a full run, with ``changes`` applied."""
-        base = (dict(quick=True, envelope_shape=(6, 5), n_gains=50, n_fuel=40, lmi_depth=1,
-                     t_end=30.0) if quick else dict(quick=False))
+        base = (dict(quick=True, envelope_shape=(6, 5), n_gains=50, n_fuel=40, lmi_depth=4,
+                     lmi_damping_depth=1, t_end=30.0) if quick else dict(quick=False))
         base.update(changes)
         return cls(**base)
 
     def summary(self) -> dict[str, Any]:
         """JSON-able description (no executor)."""
         return {"quick": self.quick, "envelope_shape": self.envelope_shape, "n_gains": self.n_gains,
-                "n_fuel": self.n_fuel, "lmi_depth": self.lmi_depth, "t_end": self.t_end,
+                "n_fuel": self.n_fuel, "lmi_depth": self.lmi_depth,
+                "lmi_damping_depth": self.lmi_damping_depth, "t_end": self.t_end,
                 "sections": list(self.sections)}
 
 
@@ -672,11 +680,10 @@ def lmi_criterion(name: str, cmap: Any) -> dict[str, Any]:
 
 
 def _lmi(plant: Plant, design: Any, opts: ReportOptions) -> tuple[dict, dict]:
-    lmi_criteria = _need("yawdamper.robust", "lmi_criteria")
+    certificate_map = _need("yawdamper.robust", "certificate_map")
     crit = _attr(design, "criteria")
     allow = _attr(crit, "lmi_inconclusive", default="fail") == "pass"
-    kw: dict[str, Any] = {"max_depth": opts.lmi_depth, "allow_inconclusive": allow,
-                          "executor": opts.executor}
+    kw: dict[str, Any] = {"allow_inconclusive": allow, "executor": opts.executor, "bisect": False}
     try:  # thresholds of the design's class, category and level (nominal assessment)
         fill, dih, p, damper = _nominal(plant, design)
         hq = _hq(mode_table(closed_loop(lateral_model(p, design.formulation), damper)), design)
@@ -684,9 +691,13 @@ def _lmi(plant: Plant, design: Any, opts: ReportOptions) -> tuple[dict, dict]:
         kw["zeta_min"] = float(hq.get("dutch_roll_zeta").threshold)
     except (_Unavailable, KeyError, AttributeError):
         pass
-    if opts.quick:
-        kw.update(bisect=False, n_samples=3, methods=("quadratic",))
-    maps = lmi_criteria(plant, design, **kw)
+    # spiral decay: 5-point fits, both decay certificates at the depth limit (no bisection:
+    # the verdict needs none); damping cone: 3-point fits to a small depth (informative only)
+    spiral = dict(kw, criterion="spiral_decay", max_depth=opts.lmi_depth)
+    cone = dict(kw, criterion="dutch_roll_damping", max_depth=opts.lmi_damping_depth, n_samples=3)
+    maps = {"lmi_spiral_decay": certificate_map(plant, design, **spiral),
+            "lmi_dutch_roll_damping": certificate_map(plant, design, **cone)}
+    kw["max_depth"] = {"lmi_spiral_decay": opts.lmi_depth, "lmi_dutch_roll_damping": opts.lmi_damping_depth}
     data = {"maps": {k: certificate_data(m) for k, m in maps.items()},
             "criteria": [lmi_criterion(k, m) for k, m in maps.items()],
             "settings": {k: v for k, v in kw.items() if k != "executor"}}
