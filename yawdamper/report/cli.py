@@ -56,10 +56,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", default="html,pdf,json",
                    help="comma-separated subset of html,pdf,json (default: all three)")
     p.add_argument("--quick", action="store_true",
-                   help="coarse grids for a fast look (6 x 5 envelope, 50 gains, LMI depth 4 -- too shallow "
+                   help="coarse grids for a fast look (6 x 5 envelope, 50 gains, LMI depth 2 -- too shallow "
                         "to certify the spiral criterion, see --lmi-depth -- 30-s transient)")
     p.add_argument("--lmi-depth", type=int, default=None, metavar="N",
-                   help="depth limit of the spiral-decay LMI map (default 14, --quick 4); 14 is conclusive "
+                   help="depth limit of the spiral-decay LMI map (default 14, --quick 2); 14 is conclusive "
                         "for the shipped designs")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--gate", action="store_true",

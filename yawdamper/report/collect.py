@@ -66,7 +66,7 @@ class ReportOptions:
     lmi_depth : int
         Branch-and-bound depth limit of the spiral-decay LMI map (``lmi_spiral_decay``).
         14 certifies the shipped designs (the deepest cells are near the empty tank);
-        ``--quick`` uses 4, which leaves cells inconclusive (a failure of the criterion).
+        ``--quick`` uses 2, which leaves cells inconclusive (a failure of the criterion).
     lmi_damping_depth : int
         Depth limit of the Dutch roll damping-cone map (``lmi_dutch_roll_damping``; shown,
         not required by the shipped designs: it stays mostly inconclusive where the fuel
@@ -96,7 +96,7 @@ class ReportOptions:
     @classmethod
     def make(cls, quick: bool = False, **changes: Any) -> "ReportOptions":
         """Default options for a quick or a full run, with ``changes`` applied."""
-        base = (dict(quick=True, envelope_shape=(6, 5), n_gains=50, n_fuel=40, lmi_depth=4,
+        base = (dict(quick=True, envelope_shape=(6, 5), n_gains=50, n_fuel=40, lmi_depth=2,
                      lmi_damping_depth=1, t_end=30.0) if quick else dict(quick=False))
         base.update(changes)
         return cls(**base)
