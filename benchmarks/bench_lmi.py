@@ -4,8 +4,10 @@
    inboard tanks, ``merge_pairs=False``; 11 states after removing the heading),
    with and without the norm-bounded affine-error term.  Target: < 0.5 s.
 2. The full branch-and-bound map of the 747 envelope (fill 0..1 x dihedral -2..7 deg)
-   for the paper baseline ``YawDamper(3.98, 0.368)``, spiral criterion (T2 >= 20 s),
-   serially and on a 2-process pool.  Target: < 60 s on 2 cores.
+   for the paper baseline ``YawDamper(3.98, 0.368)`` and for the scheduled design
+   (``designs/scheduled.toml``; its gain range is a polytope coordinate, no a-priori
+   split at the breakpoints), spiral criterion (T2 >= 20 s), serially and on a
+   2-process pool.  Target: < 60 s on 2 cores.
 
 Run: ``.venv/bin/python benchmarks/bench_lmi.py [--quick]``.
 """
@@ -52,15 +54,18 @@ def bench_lmi(plant: yd.Plant, repeats: int = 5) -> None:
 
 
 def bench_map(plant: yd.Plant, depth: int, workers: int) -> None:
-    for formulation in ("consistent",):
+    from yawdamper.design.spec import load_design
+
+    for design in (BASELINE, load_design(ROOT / "designs" / "scheduled.toml")):
+        formulation = "consistent"
         t0 = time.perf_counter()
-        cmap = certificate_map(plant, BASELINE, formulation=formulation, max_depth=depth, bisect=False)
+        cmap = certificate_map(plant, design, formulation=formulation, max_depth=depth, bisect=False)
         print(f"map serial: {cmap.summary()}  [{time.perf_counter() - t0:.1f} s]")
         if workers > 1:
             # spawn: Clarabel's worker threads in this (parent) process do not survive fork
             with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
                 t0 = time.perf_counter()
-                cmap = certificate_map(plant, BASELINE, formulation=formulation, max_depth=depth,
+                cmap = certificate_map(plant, design, formulation=formulation, max_depth=depth,
                                        bisect=False, executor=ex)
             print(f"map on {workers} processes: {cmap.summary()}  [{time.perf_counter() - t0:.1f} s, "
                   "target < 60 s]")
@@ -73,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     plant = yd.load_plant(ROOT / "plants" / "b747-100-fc2.toml")
     bench_lmi(plant)
-    bench_map(plant, 6 if args.quick else 12, args.workers)
+    bench_map(plant, 6 if args.quick else 14, args.workers)
     return 0
 
 

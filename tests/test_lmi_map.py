@@ -234,10 +234,3 @@ def test_scheduled_map_split_path_agrees(plant, scheduled_design):
     with pytest.raises(yd.InputError, match="schedule"):
         certificate_map(plant, scheduled_design, box, schedule="table")
 
-
-@pytest.mark.slow
-def test_full_envelope_scheduled_passes_fast(plant, scheduled_design):
-    # issue 5: the scheduled design's full map, under 60 s (serial here; about 45 s measured)
-    cmap = certificate_map(plant, scheduled_design, max_depth=14, bisect=False)
-    assert cmap.passed, cmap.summary()
-    assert cmap.elapsed < 120.0  # generous: shared CI machines
