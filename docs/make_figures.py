@@ -87,7 +87,7 @@ def main() -> None:
         from yawdamper.robust import certificate_map
     except ImportError:  # pragma: no cover
         return
-    cmap = certificate_map(plant, damper)
+    cmap = certificate_map(plant, damper, max_depth=14, bisect=False)
     fig, ax = plt.subplots(figsize=(7, 4.5))
     plot_certificate_map(cmap, ax=ax)
     save(fig, "lmi-map-baseline.png")
