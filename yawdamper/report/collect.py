@@ -16,6 +16,7 @@ section with status ``"not_available"`` and the reason; any other exception prop
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import importlib
 import importlib.metadata
 import math
@@ -388,10 +389,9 @@ def _formulation(plant: Plant, design: Any) -> tuple[dict, dict]:
     for form in ("consistent", "abzug1996"):
         sys = lateral_model(plant, form)
         mt = mode_table(sys)
-        ev = np.linalg.eigvals(np.asarray(sys.A))
-        real = ev[np.abs(ev.imag) <= 1e-9 * np.maximum(1, np.abs(ev))].real
+        real = [m.eigenvalue.real for m in mt if not m.oscillatory]
         out["models"][form] = {"modes": mode_rows(mt),
-                               "largest_real_root": float(real.max()) if real.size else None}
+                               "largest_real_root": max(real) if real else None}
         objs[f"open_{form}"] = mt
     return out, objs
 
@@ -423,20 +423,36 @@ def hq_rows(hq: Any) -> list[dict[str, Any]]:
     return rows
 
 
-def _modes(plant: Plant, design: Any) -> tuple[dict, dict]:
-    fill, dih = nominal_point(plant, design)
-    p = plant_at(plant, design, fill, dih)
-    sys = lateral_model(p, design.formulation)
-    damper = damper_at(design, fill, dih)
+class _NominalLoop:
+    """The design's loop at its nominal point, built once per design and shared by sections.
+
+    The mode-table section (HQ levels need the margins) and the margins section use the same
+    :class:`~yawdamper.design.margins.LoopMargins`; it is computed on first use.
+    """
+
+    def __init__(self, plant: Plant, design: Any) -> None:
+        self.fill, self.dihedral, p, self.damper = _nominal(plant, design)
+        self.sys = lateral_model(p, design.formulation)
+        self._margins: Any = None
+
+    def margins(self) -> Any:
+        if self._margins is None:
+            loop_margins = _need("yawdamper.design.margins", "loop_margins")
+            from ..loop import loop_transfer
+
+            self._margins = loop_margins(loop_transfer(self.sys, self.damper))
+        return self._margins
+
+
+def _modes(design: Any, nominal: _NominalLoop) -> tuple[dict, dict]:
+    fill, dih, sys, damper = nominal.fill, nominal.dihedral, nominal.sys, nominal.damper
     ol = mode_table(sys)
     cl = mode_table(closed_loop(sys, damper))
     data: dict[str, Any] = {"point": {"fill": fill, "dihedral_deg": dih / deg},
                             "damper_gain_cr2144": damper.gain_cr2144, "washout": damper.washout,
                             "open_loop": mode_rows(ol), "closed_loop": mode_rows(cl)}
     try:
-        loop_margins = _need("yawdamper.design.margins", "loop_margins")
-        from ..loop import loop_transfer
-        margins = loop_margins(loop_transfer(sys, damper))
+        margins = nominal.margins()
     except _Unavailable:
         margins = None
     try:
@@ -522,12 +538,9 @@ def margins_data(m: Any) -> dict[str, Any]:
                                    "phase_deg": fr.phase_deg}}
 
 
-def _margins(plant: Plant, design: Any, opts: ReportOptions) -> tuple[dict, dict]:
-    loop_margins = _need("yawdamper.design.margins", "loop_margins")
-    from ..loop import loop_transfer
-
-    fill, dih, p, damper = _nominal(plant, design)
-    m = loop_margins(loop_transfer(lateral_model(p, design.formulation), damper))
+def _margins(nominal: _NominalLoop) -> tuple[dict, dict]:
+    m = nominal.margins()
+    fill, dih = nominal.fill, nominal.dihedral
     d = margins_data(m)
     dm = d["disk_margin"] or {}
     d["point"] = {"fill": fill, "dihedral_deg": dih / deg}
@@ -797,11 +810,12 @@ def collect_design(plant: Plant, design: Any, options: ReportOptions,
 
     progress = progress or Progress(0, enabled=False)
     results: dict[str, Any] = {}
+    nominal = functools.cache(lambda: _NominalLoop(plant, design))  # built on first use
     fns: dict[str, Callable[[], tuple[dict, dict]]] = {
         "formulation": lambda: _formulation(plant, design),
-        "modes": lambda: _modes(plant, design),
+        "modes": lambda: _modes(design, nominal()),
         "loci": lambda: _loci(plant, design, options),
-        "margins": lambda: _margins(plant, design, options),
+        "margins": lambda: _margins(nominal()),
         "envelope": lambda: _envelope(plant, design, options),
         "lmi": lambda: _lmi(plant, design, options),
         "transients": lambda: _transients(plant, design, options),
