@@ -3,8 +3,8 @@
 At each grid point the yaw damper gain (and, optionally, the washout frequency) is
 scored over a candidate set.  For a fixed washout the closed loop is affine in the
 gain: with the loop broken at the servo input, ``delta_r_cmd = k r_wo``, so
-``A_cl(k) = A + k b c`` (``b`` the servo-input column, ``c`` the ``r_wo`` row of the
-open-loop augmented plant, :func:`yawdamper.loop.augmented_plant`; ``d = 0`` because the
+``A_cl(k) = A + k b c`` (``b`` the servo-input column and ``c`` the ``r_wo`` row: minus the
+output row of the unit-gain :func:`yawdamper.loop.loop_transfer`; ``d = 0`` because the
 servo is strictly proper).  All candidate gains of a point are solved with one batched
 ``numpy.linalg.eig`` call, and ``L(j omega) = -k G(j omega)`` gives every candidate's
 disk margin from one frequency response.
@@ -58,7 +58,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..lateral import lateral_model
-from ..loop import YawDamper, augmented_plant
+from ..loop import YawDamper, loop_transfer
 from ..plant import Plant
 from ..units import deg
 from .criteria import CriteriaData, disk_alpha_from_gm_db, load_criteria
@@ -184,15 +184,13 @@ def softmin(values: np.ndarray, temperature: float, axis: int = -1) -> np.ndarra
 
 
 def _loop_matrices(plant_sys: Any, damper: YawDamper) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
-    ol = augmented_plant(plant_sys, damper)
-    i_in = list(ol.input_labels).index("delta_r_cmd")
-    i_out = list(ol.output_labels).index("r_wo")
-    A = np.asarray(ol.A, dtype=float)
-    b = np.asarray(ol.B, dtype=float)[:, i_in]
-    c = np.asarray(ol.C, dtype=float)[i_out, :]
-    if abs(float(np.asarray(ol.D)[i_out, i_in])) > 0:
+    # the loop broken at the servo input with unit gain, L = -washout * r/delta_r * servo
+    # (yawdamper.loop.loop_transfer), so that A_cl(k) = A - k b (-c) = A + k b c
+    L = loop_transfer(plant_sys, damper, gain=1.0)
+    if abs(float(np.asarray(L.D)[0, 0])) > 0:
         raise ValueError("the loop has a direct feedthrough; A_cl(k) = A + k b c does not hold")
-    return A, b, c, list(ol.state_labels)
+    c = -np.asarray(L.C, dtype=float)[0, :]
+    return np.asarray(L.A, dtype=float), np.asarray(L.B, dtype=float)[:, 0], c, list(L.state_labels)
 
 
 def _group_masks(states: list[str]) -> dict[str, np.ndarray]:
