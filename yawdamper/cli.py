@@ -11,7 +11,7 @@ import math
 import sys
 from collections.abc import Sequence
 
-from .errors import InputError, YawdamperError
+from .errors import YawdamperError
 from .io import load_plant
 from .lateral import airframe_model, lateral_model
 from .loop import YawDamper, closed_loop
@@ -115,10 +115,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except InputError as e:
-        print(f"yawdamper: error: {e}", file=sys.stderr)
-        return 2
-    except YawdamperError as e:
+    except YawdamperError as e:  # InputError, TrimError, ...: the message names what is wrong
         print(f"yawdamper: error: {e}", file=sys.stderr)
         return 2
 

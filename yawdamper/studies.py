@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .lateral import lateral_model
+from .lateral import abzug1996_matrices, lateral_model
 from .plant import Plant, with_tank
 from .slosh import slosh_elements
 
@@ -105,7 +105,6 @@ def real_root_study(plant: Plant, tank: str = "inboard_main", depths: tuple[floa
             pub = lateral_model(p, "abzug1996", elements=els)
             ev = _real(np.linalg.eigvals(pub.A))
             # is the largest root the heading pole?  Remove B(7,4) and see whether one returns to 0
-            from .lateral import abzug1996_matrices
             A, B, C = abzug1996_matrices(p, els)
             B0 = B.copy()
             for k in range(len(els)):

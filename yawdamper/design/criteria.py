@@ -178,22 +178,19 @@ def _load_cached(file: str, choice: str) -> CriteriaData:
         for cat in row["categories"]:
             for cls in row["classes"]:
                 dr.setdefault((lvl, cat, cls), r)
-    roll: dict = {}
-    for i, row in enumerate(data.get("roll", [])):
-        k = f"roll[{i}].tau_max"
-        t = row.get("tau_max")
-        vals = tuple(cell(t, k, f"level{n}", f"alternative_level{n}") for n in (1, 2, 3))
-        for cat in row["categories"]:
-            for cls in row["classes"]:
-                roll.setdefault((cat, cls), vals)
-    spiral: dict = {}
-    for i, row in enumerate(data.get("spiral", [])):
-        k = f"spiral[{i}].t2_min"
-        t = row.get("t2_min")
-        vals = tuple(cell(t, k, f"level{n}", f"alternative_level{n}") for n in (1, 2, 3))
-        for cat in row["categories"]:
-            for cls in row["classes"]:
-                spiral.setdefault((cat, cls), vals)
+    def per_level(table: str, field_: str) -> dict:
+        """(category, class) -> the Level 1, 2, 3 values of ``table[i].field_``."""
+        out: dict = {}
+        for i, row in enumerate(data.get(table, [])):
+            k = f"{table}[{i}].{field_}"
+            vals = tuple(cell(row.get(field_), k, f"level{n}", f"alternative_level{n}") for n in (1, 2, 3))
+            for cat in row["categories"]:
+                for cls in row["classes"]:
+                    out.setdefault((cat, cls), vals)
+        return out
+
+    roll = per_level("roll", "tau_max")
+    spiral = per_level("spiral", "t2_min")
     pb = data.get("dutch_roll_phi_beta", {})
     thr = cell(pb.get("threshold"), "dutch_roll_phi_beta.threshold")
     inc = tuple(cell(pb.get("increase"), "dutch_roll_phi_beta.increase", f"level{n}") for n in (1, 2, 3))
