@@ -30,14 +30,13 @@ GROUPS = ("airframe", "heading", "slosh", "servo", "washout")
 
 
 def _group(state: str) -> str:
-    s = state.split("_", 1)[1] if state.startswith(("airframe_", "lateral_")) else state
-    if s == "psi":
+    if state == "psi":
         return "heading"
-    if s.startswith(("e_", "edot_")):
+    if state.startswith(("e_", "edot_")):
         return "slosh"
-    if s.startswith("delta_r"):
+    if state.startswith("delta_r"):
         return "servo"
-    if s.startswith("x_wo"):
+    if state.startswith("x_wo"):
         return "washout"
     return "airframe"
 
