@@ -333,14 +333,10 @@ def nominal_point(plant: Plant, design: Any) -> tuple[float, float]:
 
 
 def plant_at(plant: Plant, design: Any, fill: float, dihedral: float) -> Plant:
-    """The plant at an envelope point (via :mod:`yawdamper.design.envelope` if present)."""
-    try:
-        fn = _need("yawdamper.design.envelope", "plant_at")
-    except _Unavailable:
-        from ..plant import with_dihedral, with_fill
-        return with_dihedral(with_fill(plant, fill), dihedral)
-    tanks = _attr(_attr(design, "envelope"), "tanks")
-    return fn(plant, fill, dihedral, tanks=tuple(tanks)) if tanks else fn(plant, fill, dihedral)
+    """The plant at an envelope point of ``design`` (:func:`yawdamper.design.envelope.plant_at`)."""
+    from ..design.envelope import plant_at as envelope_plant_at
+
+    return envelope_plant_at(plant, fill, dihedral, tanks=tuple(design.envelope.tanks))
 
 
 def damper_at(design: Any, fill: float, dihedral: float) -> YawDamper:

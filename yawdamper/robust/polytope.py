@@ -59,6 +59,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from ..design.envelope import plant_at as envelope_plant_at
 from ..errors import InputError
 from ..lateral import lateral_model
 from ..loop import YawDamper, closed_loop
@@ -595,7 +596,7 @@ class FixityBoundary:
 
 
 def _tank_margin(plant: Plant, tank: str, fill: float, dihedral: float, merge_pairs: bool) -> float:
-    p = with_dihedral(with_fill(plant, fill, tanks=(tank,)), dihedral)
+    p = envelope_plant_at(plant, fill, dihedral, tanks=(tank,))
     els = [e for e in slosh_elements(p, merge_pairs=False, include_fixed=True) if e.tank == tank]
     return min(e.travel - abs(e.e_steady) for e in els)
 
