@@ -43,6 +43,7 @@ from ..limits import LIMITS
 from ..plant import Plant
 from ..units import UNITS, deg
 from ._spec_read import _breakpoints, _num_list
+from .criteria import LEVEL_OVERRIDABLE
 
 __all__ = ["EnvelopeCondition", "DynamicPressureSchedule", "Q_KEYS", "CONDITION_SEP"]
 
@@ -67,12 +68,19 @@ class EnvelopeCondition:
         The plant it holds (:func:`yawdamper.io.load_plant`).
     category : str or None
         MIL-F-8785C flight phase category at this condition (None: the design's).
+    levels : tuple of (str, int)
+        Required level per criterion at this condition where it differs from the design's
+        (``levels = { roll_tau = 2 }``; only :data:`yawdamper.design.criteria.LEVEL_OVERRIDABLE`).
+    levels_basis : str
+        Why (required with ``levels``; quoted in each result's note).
     """
 
     name: str
     file: str
     plant: Plant
     category: str | None = None
+    levels: tuple[tuple[str, int], ...] = ()
+    levels_basis: str = ""
 
     @property
     def dynamic_pressure(self) -> float:
@@ -197,7 +205,7 @@ def read_conditions(r: _Reader, e: Mapping[str, Any], file: str, categories: tup
         entry: Mapping[str, Any] = {"plant": c} if isinstance(c, str) else c
         if not isinstance(entry, Mapping):
             raise r.err("expected a plant file (string) or a { plant, name, category } table", key, c)
-        r.check_keys(entry, {"plant", "name", "category", "note"}, key)
+        r.check_keys(entry, {"plant", "name", "category", "levels", "levels_basis", "note"}, key)
         path = r.string(entry, "plant", key)
         if not path.endswith(".toml"):
             raise r.err("expected the path of a plant file (.toml), relative to the design file", f"{key}.plant", path)
@@ -214,7 +222,32 @@ def read_conditions(r: _Reader, e: Mapping[str, Any], file: str, categories: tup
         if name in [o.name for o in out]:
             raise r.err("condition name listed twice (give each a distinct name)", f"{key}.name", name)
         cat = r.string(entry, "category", key, categories) if "category" in entry else None
-        out.append(EnvelopeCondition(name=name, file=str(p), plant=load_plant(p), category=cat))
+        levels = _read_levels(r, entry, key)
+        basis = r.string(entry, "levels_basis", key, default="")
+        if levels and not basis.strip():
+            raise r.err("a per-condition level needs its reason: add levels_basis = \"...\"", f"{key}.levels_basis",
+                        entry.get("levels_basis"))
+        out.append(EnvelopeCondition(name=name, file=str(p), plant=load_plant(p), category=cat, levels=levels,
+                                     levels_basis=basis))
+    return tuple(out)
+
+
+def _read_levels(r: _Reader, entry: Mapping[str, Any], key: str) -> tuple[tuple[str, int], ...]:
+    """``levels = { roll_tau = 2 }`` of a condition entry (criteria of :data:`LEVEL_OVERRIDABLE` only)."""
+    raw = entry.get("levels")
+    if raw is None:
+        return ()
+    if not isinstance(raw, Mapping) or not raw:
+        raise r.err("expected a table of criterion = level, e.g. { roll_tau = 2 }", f"{key}.levels", raw)
+    out = []
+    for k, v in raw.items():
+        if k not in LEVEL_OVERRIDABLE:
+            raise r.err(f"only {list(LEVEL_OVERRIDABLE)} may take a per-condition level (the other criteria are "
+                        "decided by certificate maps at the design's level, or set by the yaw damper)",
+                        f"{key}.levels.{k}", v)
+        if isinstance(v, bool) or v not in (1, 2, 3):
+            raise r.err("expected 1, 2 or 3", f"{key}.levels.{k}", v)
+        out.append((str(k), int(v)))
     return tuple(out)
 
 

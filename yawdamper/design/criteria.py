@@ -21,6 +21,7 @@ oscillation) gets Level 4 and fails, with a note that says why.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -46,6 +47,9 @@ CLASSES = ("I", "II-C", "II-L", "III", "IV")
 CATEGORIES = ("A", "B", "C")
 #: A root this close to the origin, named ``heading``, is the neutral heading mode.
 HEADING_TOL = 1e-8
+#: Criteria whose required level a design may set per flight condition (``levels``): those no
+#: certificate map decides and that the yaw damper does not set (the roll mode is the airframe's).
+LEVEL_OVERRIDABLE = ("roll_tau",)
 
 
 @dataclass(frozen=True)
@@ -425,25 +429,46 @@ def _check_class(cls: str, category: str, required_level: int) -> None:
         raise InputError("required level must be 1, 2 or 3", key="level", value=required_level)
 
 
-def closed_loop_stable(modes: ModeTable) -> tuple[bool, float, str]:
+def closed_loop_stable(modes: ModeTable, accept_t2: float | None = None) -> tuple[bool, float, str]:
     """Whether every mode decays, the neutral heading root excepted.
 
     Returns ``(stable, max_real_part, note)``; the heading root (``|lambda| <=``
     :data:`HEADING_TOL`, named ``heading``) is neutral and does not count, because
     heading feeds back into nothing in a heading-invariant model (docs/formulation.md section 3).
+
+    ``accept_t2`` [s] accepts a slow aperiodic divergence (a design's
+    ``spiral_divergence = "accept"``): MIL-F-8785C 3.3.1.3 permits a divergent spiral whose time
+    to double bank angle meets Table VIII.  The closed loop then counts as stable when its only
+    root with ``Re >= 0`` is one real root with ``ln 2 / Re >= accept_t2``; ``max_real_part`` is
+    that of the other roots.  Any oscillatory root with ``Re >= 0``, a second real one, or a
+    faster divergence is not accepted.
     """
+    roots = [m for m in modes if not (m.name == "heading" and abs(m.eigenvalue) <= HEADING_TOL)]
+    accepted = None
+    if accept_t2 is not None:
+        unstable = [m for m in roots if m.eigenvalue.real >= 0.0]
+        if (len(unstable) == 1 and not unstable[0].oscillatory and unstable[0].eigenvalue.real > 0.0
+                and math.log(2.0) / unstable[0].eigenvalue.real >= accept_t2):
+            accepted = unstable[0]
     worst, note = -math.inf, ""
-    for m in modes:
-        if m.name == "heading" and abs(m.eigenvalue) <= HEADING_TOL:
+    for m in roots:
+        if m is accepted:
             continue
         if m.eigenvalue.real > worst:
             worst, note = m.eigenvalue.real, m.name
-    return worst < 0.0, worst, f"least stable: {note}" if note else ""
+    text = f"least stable: {note}" if note else ""
+    if accepted is not None:
+        lam = accepted.eigenvalue.real
+        text = (f"accepted slow divergence: real root '{accepted.name}' Re = {lam:.4g} 1/s, "
+                f"T2 = {math.log(2.0) / lam:.3g} s >= {accept_t2:g} s (MIL-F-8785C 3.3.1.3); " + text)
+    return worst < 0.0, worst, text
 
 
 def hq_levels(modes: ModeTable, cls: str = "III", category: str = "C", *, required_level: int = 1,
               margins: Any = None, requirement: MarginRequirement | None = None,
-              phi_beta: float | None = None, criteria: CriteriaData | None = None) -> HQAssessment:
+              phi_beta: float | None = None, criteria: CriteriaData | None = None,
+              spiral_divergence: Literal["reject", "accept"] = "reject",
+              levels: Mapping[str, int] | None = None, levels_basis: str = "") -> HQAssessment:
     """Handling-qualities Levels of a closed-loop mode table (MIL-F-8785C 3.3.1).
 
     Parameters
@@ -470,6 +495,16 @@ def hq_levels(modes: ModeTable, cls: str = "III", category: str = "C", *, requir
         (MIL-F-8785C Table VI footnote).
     criteria : CriteriaData, optional
         Thresholds; default :func:`load_criteria()`.
+    spiral_divergence : {"reject", "accept"}
+        ``"accept"``: ``closed_loop_stable`` (and the margins, via ``margins``) accept one slow
+        real divergence that meets the spiral time-to-double minimum of the required level
+        (:func:`closed_loop_stable` with ``accept_t2``; MIL-F-8785C 3.3.1.3 permits a divergent
+        spiral).  Default ``"reject"``: every root but the heading root must decay.
+    levels : mapping of str to int, optional
+        Required level per criterion where it differs from ``required_level`` (only
+        :data:`LEVEL_OVERRIDABLE`: ``roll_tau``).
+    levels_basis : str
+        The stated reason for ``levels``, quoted in the criterion's note.
 
     Returns
     -------
@@ -490,9 +525,15 @@ def hq_levels(modes: ModeTable, cls: str = "III", category: str = "C", *, requir
     """
     _check_class(cls, category, required_level)
     cd = criteria or load_criteria()
+    levels = dict(levels or {})
+    for k, v in levels.items():
+        if k not in LEVEL_OVERRIDABLE or v not in (1, 2, 3):
+            raise InputError(f"a per-criterion level is 1, 2 or 3 for one of {list(LEVEL_OVERRIDABLE)}",
+                             key=f"levels.{k}", value=v)
     notes: list[str] = []
     res: list[CriterionResult] = []
-    stable, worst, snote = closed_loop_stable(modes)
+    t2_req = float(cd.spiral_t2_min[(category, cls)][required_level - 1])
+    stable, worst, snote = closed_loop_stable(modes, t2_req if spiral_divergence == "accept" else None)
     res.append(CriterionResult("closed_loop_stable", 1.0 if stable else 0.0, "-", "bool", 1 if stable else 4,
                                1.0, stable, -worst, -worst, snote + f" (max Re = {worst:.4g} 1/s)",
                                (1.0, 1.0, 1.0)))
@@ -522,13 +563,17 @@ def hq_levels(modes: ModeTable, cls: str = "III", category: str = "C", *, requir
     coalesced = any(m.name == "oscillatory" for m in modes)
     why = ("roll and spiral coalesced into an oscillatory lateral-phugoid mode" if coalesced
            else "no real {} root in the mode table")
+    roll_level = levels.get("roll_tau", required_level)
+    roll_why = (f"Level {roll_level} required here" + (f": {levels_basis}" if levels_basis else "")
+                if roll_level != required_level else "")
     if roll is None:
-        res.append(_result("roll_tau", math.nan, "s", "max", cd.roll_tau_max[(category, cls)], required_level,
-                           why.format("roll")))
+        res.append(_result("roll_tau", math.nan, "s", "max", cd.roll_tau_max[(category, cls)], roll_level,
+                           "; ".join(t for t in (why.format("roll"), roll_why) if t)))
     else:
         tau = roll.time_constant if roll.eigenvalue.real < 0 else math.inf
-        res.append(_result("roll_tau", tau, "s", "max", cd.roll_tau_max[(category, cls)], required_level,
-                           "" if roll.eigenvalue.real < 0 else "roll root unstable or neutral"))
+        res.append(_result("roll_tau", tau, "s", "max", cd.roll_tau_max[(category, cls)], roll_level,
+                           "; ".join(t for t in ("" if roll.eigenvalue.real < 0 else "roll root unstable or neutral",
+                                                 roll_why) if t)))
     # Any aperiodic divergence counts against 3.3.1.3, whatever its name: a real root with a
     # positive real part (the paper's "unstable real root, similar to the spiral mode", which in the
     # published model is the heading pole; or a washout/spiral root a participation-based name may
@@ -579,7 +624,8 @@ def margin_results(margins: Any, requirement: MarginRequirement, required_level:
     list of CriterionResult
         Levels: Level 1 meets the V0 column of the mid band (or ``requirement`` if
         stricter), Level 2 the VL column, Level 3 any positive margin; a closed loop
-        that is not stable gives Level 4 and zero margins.
+        that is not stable gives Level 4 and zero margins, unless its one unstable root is an
+        accepted slow divergence (``margins.accepted_roots``, :func:`yawdamper.design.margins.loop_margins`).
     """
     cd = criteria or load_criteria()
     mid = next((b for b in cd.margin_bands if b.name == "mid"), None)
@@ -601,6 +647,10 @@ def margin_results(margins: Any, requirement: MarginRequirement, required_level:
             a = float(dm.alpha)
             dgm = math.inf if a >= 2 else 20 * math.log10((1 + a / 2) / (1 - a / 2))
     note = "" if stable else "closed loop unstable: margins are not defined"
+    acc = tuple(getattr(margins, "accepted_roots", ()))
+    if not stable and acc:  # LoopMargins.margins_defined: the accepted slow divergence
+        stable, note = True, (f"with the accepted slow divergence (Re {acc[0]:+.4g} 1/s): the margins against a "
+                              "further root crossing the imaginary axis")
     if not stable:
         gm, pm, dgm = -math.inf, -math.inf, -math.inf
 
@@ -610,7 +660,8 @@ def margin_results(margins: Any, requirement: MarginRequirement, required_level:
         return (t[0], t[1], t[2])
 
     out = [_result("gain_margin", gm, "dB", "min", thr(requirement.gain_margin_db, v0[0], vl[0]),
-                   required_level, note or "min of gain-increase and gain-reduction margins"),
+                   required_level, f"min of gain-increase and gain-reduction margins, {note}" if acc else
+                   note or "min of gain-increase and gain-reduction margins"),
            _result("phase_margin", pm, "deg", "min", thr(requirement.phase_margin_deg, v0[1], vl[1]),
                    required_level, note),
            _result("disk_margin", dgm, "dB", "min",
@@ -633,10 +684,11 @@ def clearance_results(margins: Any, requirement: MarginRequirement, required_lev
       Level 1 outside the region, 4 inside.  Computed on ``margins.loop`` (refined off the grid)
       or, without it, on the stored frequency response (grid only, said in the note).
 
-    A closed loop that is not stable gives Level 4 for both.
+    A closed loop that is not stable gives Level 4 for both (an accepted slow divergence
+    excepted: :attr:`yawdamper.design.margins.LoopMargins.margins_defined`).
     """
     out: list[CriterionResult] = []
-    stable = bool(getattr(margins, "closed_loop_stable", True))
+    stable = bool(getattr(margins, "margins_defined", getattr(margins, "closed_loop_stable", True)))
     unstable = "closed loop unstable: margins are not defined"
     if requirement.delay_margin_s is not None:
         data = load_clearance()

@@ -28,10 +28,10 @@ from ..loop import YawDamper, closed_loop, loop_transfer
 from ..modes import ModeTable, mode_table
 from ..parallel import map_batched, star
 from ..plant import Plant
-from .criteria import LIMIT_CYCLE_CRITERIA, MARGIN_CRITERIA, HQAssessment, hq_levels, load_criteria
+from .criteria import LIMIT_CYCLE_CRITERIA, MARGIN_CRITERIA, CriteriaData, HQAssessment, hq_levels, load_criteria
 from .envelope import fuel_state, plant_at
 from .margins import LoopMargins, loop_margins
-from .spec import LMI_CRITERIA, Design
+from .spec import LMI_CRITERIA, CriteriaSpec, Design
 
 
 # ----------------------------------------------------------------------------------------
@@ -113,16 +113,30 @@ def evaluate_point(plant: Plant, design: Design, fill: float, dihedral: float,
     cl = closed_loop(sys_, yd)
     modes = mode_table(cl)
     names = design.criteria.names
+    cs = design.criteria
+    cd = load_criteria(choice=cs.choice)
     margins = None
     if any(n in MARGIN_CRITERIA for n in names):
-        margins = loop_margins(loop_transfer(sys_, yd))
+        margins = loop_margins(loop_transfer(sys_, yd), accepted_divergence=accepted_divergence(cs, cd))
     pb = _phi_beta(cl, modes)
-    cs = design.criteria
     full = hq_levels(modes, cs.aircraft_class, cs.category, required_level=cs.level, margins=margins,
-                     requirement=cs.requirement, phi_beta=pb, criteria=load_criteria(choice=cs.choice))
+                     requirement=cs.requirement, phi_beta=pb, criteria=cd, spiral_divergence=cs.spiral_divergence,
+                     levels=dict(cs.levels), levels_basis=cs.levels_basis)
     keep = tuple(r for r in full.results if r.name in names)
     assess = HQAssessment(full.cls, full.category, full.required_level, keep, full.choice, full.notes)
     return PointEvaluation(float(fill), float(dihedral), state, yd, modes, assess, margins, pb, design.condition)
+
+
+def accepted_divergence(cs: CriteriaSpec, cd: CriteriaData) -> float:
+    """The largest accepted real divergence rate [1/s] of a design's criteria: ``ln 2 / T2_min``.
+
+    ``T2_min`` is the spiral time-to-double minimum of the required level (MIL-F-8785C Table
+    VIII) when ``cs.spiral_divergence == "accept"``; 0 (nothing accepted) otherwise.
+    """
+    if cs.spiral_divergence != "accept":
+        return 0.0
+    t2 = float(cd.spiral_t2_min[(cs.category, cs.aircraft_class)][cs.level - 1])
+    return math.log(2.0) / t2 if math.isfinite(t2) and t2 > 0 else 0.0
 
 
 # ----------------------------------------------------------------------------------------

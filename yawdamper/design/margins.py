@@ -32,6 +32,19 @@ margin and the smallest *increase* margin, i.e. the stable gain interval
 ``stable_gain_range`` around 1, which is also checked by closed-loop eigenvalues
 (``gain_range_verified``).  A single "GM" closest to 0 dB (python-control's default) can be a reduction
 margin and is meaningless without the stability flag.
+
+**A closed loop with an accepted slow divergence** (``loop_margins(L, accepted_divergence=s)``;
+a design's ``spiral_divergence = "accept"``, where MIL-F-8785C 3.3.1.3 permits a divergent
+spiral that a washed-out yaw damper cannot cure, CR-2144 FC8 and FC10): when the closed loop's
+only root with ``Re >= 0`` is one real root with ``Re <= s``, the margins are those of that
+configuration, the smallest perturbation that moves a *further* root across the imaginary axis
+(changes the number of closed-loop roots in the right half plane).  Every formula above is
+already such a statement: a closed-loop root lies on ``j omega`` exactly when
+``1 + f L(j omega) = 0``, so the crossover gains and phases, the delay margins and the disk
+``alpha = 1 / max |S - 1/2|`` bound the perturbations ``f`` that put no root on the axis, and by
+continuity from ``f = 1`` the count stays the nominal one; nominal stability only turns "the
+count is unchanged" into "stays stable".  ``closed_loop_stable`` stays False;
+``accepted_roots`` holds the accepted root and ``margins_defined`` is True.
 """
 
 from __future__ import annotations
@@ -198,6 +211,10 @@ class LoopMargins:
         Closed-loop eigenvalues confirm ``stable_gain_range``: stable at the geometric
         midpoints between 1 and each end, unstable 1 % beyond each finite non-zero end
         (and stable at a gain of 1000 if ``upper`` is inf).
+    accepted_roots : tuple of float
+        Real parts of the accepted slow divergence (one real closed-loop root with
+        ``0 <= Re <= accepted_divergence``, see the module docstring); empty when the loop is
+        stable or none was accepted.
     loop_abcd : tuple of ndarray or None
         ``(A, B, C, D)`` of the loop the margins are of (plain arrays: a python-control
         ``StateSpace`` does not pickle, and results cross process pools); :attr:`loop` rebuilds it
@@ -218,8 +235,14 @@ class LoopMargins:
     frequency_response: FrequencyResponse
     system_name: str = ""
     gain_range_verified: bool = False
+    accepted_roots: tuple[float, ...] = ()
     loop_abcd: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = field(default=None, repr=False,
                                                                                      compare=False)
+
+    @property
+    def margins_defined(self) -> bool:
+        """Whether the margins mean something: a stable closed loop, or one whose only unstable root is accepted."""
+        return self.closed_loop_stable or bool(self.accepted_roots)
 
     @property
     def loop(self) -> ct.StateSpace | None:
@@ -247,9 +270,11 @@ class LoopMargins:
         The smallest :attr:`PhaseMargin.delay_margin` over every gain crossover (as the delay grows
         from 0, closed-loop roots can cross the imaginary axis only at a gain crossover, first at
         the smallest of these delays); ``inf`` if ``|L|`` never crosses 1 at ``w > 0``; 0 if the
-        closed loop is already unstable.  python-control has no delay margin (its issue #628).
+        closed loop is already unstable (an accepted slow divergence excepted: then the delay
+        that moves a further root across the axis).  python-control has no delay margin (its
+        issue #628).
         """
-        if not self.closed_loop_stable:
+        if not self.margins_defined:
             return 0.0
         return min((p.delay_margin for p in self.phase_margins), default=math.inf)
 
@@ -280,9 +305,11 @@ class LoopMargins:
         margin signed (``angle L + 180 deg``) with its magnitude, infinity written
         ``inf``; an unstable closed loop has no margins.
         """
-        head = (f"{'stable' if self.closed_loop_stable else 'UNSTABLE'} closed loop, "
-                f"{self.open_loop_unstable_poles} unstable open-loop pole(s)")
-        if not self.closed_loop_stable:
+        state = ("stable" if self.closed_loop_stable else
+                 f"accepted slow divergence (Re {self.accepted_roots[0]:+.4g} 1/s)" if self.accepted_roots
+                 else "UNSTABLE")
+        head = f"{state} closed loop, {self.open_loop_unstable_poles} unstable open-loop pole(s)"
+        if not self.margins_defined:
             return head + "; no stability margin is defined"
         dm = self.disk_margin
         dms = (f", disk alpha {dm.alpha:.3f} ({dm.gain_margin_db[0]:+.1f}/{dm.gain_margin_db[1]:+.1f} dB, "
@@ -472,7 +499,8 @@ def _wrap180(deg: float) -> float:
 # --------------------------------------------------------------------------- main
 
 
-def loop_margins(L: ct.StateSpace, omega: Sequence[float] | np.ndarray | None = None) -> LoopMargins:
+def loop_margins(L: ct.StateSpace, omega: Sequence[float] | np.ndarray | None = None, *,
+                 accepted_divergence: float = 0.0) -> LoopMargins:
     """Closed-loop stability, every gain and phase margin, and the disk margin of ``L``.
 
     Parameters
@@ -483,6 +511,10 @@ def loop_margins(L: ct.StateSpace, omega: Sequence[float] | np.ndarray | None = 
     omega : array_like, optional
         Frequency grid [rad/s] for bracketing crossovers and the disk margin (default
         :func:`frequency_grid`).  Crossovers are refined off the grid.
+    accepted_divergence : float
+        [1/s] When > 0, a closed loop whose only root with ``Re >= 0`` is one real root with
+        ``Re <= accepted_divergence`` gets its margins (against a further root crossing the
+        imaginary axis; module docstring); default 0, every margin presumes a stable loop.
 
     Returns
     -------
@@ -503,6 +535,7 @@ def loop_margins(L: ct.StateSpace, omega: Sequence[float] | np.ndarray | None = 
 
     # 1. stability
     stable, cl_poles, neutral = _stable(A, B, C, D)
+    accepted = () if stable or accepted_divergence <= 0 else _accepted(A, B, C, D, cl_poles, accepted_divergence)
     ol = np.linalg.eigvals(A)
     s = np.maximum(1.0, np.abs(ol))
     n_unst = int(np.sum(ol.real > 1e-9 * s))
@@ -542,14 +575,34 @@ def loop_margins(L: ct.StateSpace, omega: Sequence[float] | np.ndarray | None = 
     # 4. disk margin and the stable gain interval
     dm = None
     rng = None
-    if stable:
+    if stable or accepted:
         dm = _disk_margin(Lj, om, Lw, l0)
+    if stable:
         lo, hi, verified = _stable_range(A, B, C, D, [g.factor for g in gms])
         rng = (lo, hi)
     else:
         verified = False
     return LoopMargins(stable, cl_poles, ol, n_unst, n_imag, neutral, tuple(gms), tuple(pms), dm, rng, fr,
-                       L.name or "", verified, (A, B, C, np.array([[D]])))
+                       L.name or "", verified, accepted, (A, B, C, np.array([[D]])))
+
+
+def _accepted(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: float, ev: np.ndarray, limit: float,
+              tol: float = 1e-9) -> tuple[float, ...]:
+    """The accepted slow divergence of an unstable closed loop: ``(Re,)`` or ``()``.
+
+    Accepted when the closed-loop roots with ``Re >= 0`` (neutral hidden modes excepted, as in
+    :func:`_stable`) are exactly one real root with ``0 < Re <= limit``.
+    """
+    unstable = []
+    for lam in ev:
+        s = max(1.0, abs(lam))
+        if lam.real < -tol * s or (abs(lam.real) <= tol * s and _hidden(lam, A, B, C)):
+            continue
+        unstable.append(lam)
+    if len(unstable) == 1 and abs(unstable[0].imag) <= tol * max(1.0, abs(unstable[0])) \
+            and 0.0 < unstable[0].real <= limit:
+        return (float(unstable[0].real),)
+    return ()
 
 
 def _disk_margin(Lj, om: np.ndarray, Lw: np.ndarray, l0: complex | None) -> DiskMargin:

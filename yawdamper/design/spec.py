@@ -63,7 +63,15 @@ from ..units import deg
 from ._spec_read import _breakpoints, _int_pair, _names, _num_list, _number, _read_delay, _read_sensor, _read_servo
 from .clearance import load_clearance
 from .conditions import Q_KEYS, DynamicPressureSchedule, EnvelopeCondition, read_conditions, read_q_schedule
-from .criteria import CATEGORIES, CLASSES, CLEARANCE_CRITERIA, CRITERIA, LIMIT_CYCLE_CRITERIA, MarginRequirement
+from .criteria import (
+    CATEGORIES,
+    CLASSES,
+    CLEARANCE_CRITERIA,
+    CRITERIA,
+    LEVEL_OVERRIDABLE,
+    LIMIT_CYCLE_CRITERIA,
+    MarginRequirement,
+)
 from .envelope import DEFAULT_TANKS, Envelope
 from .uncertainty import UncertaintySet, uncertainty_from_dict
 
@@ -175,6 +183,19 @@ class CriteriaSpec:
     limit_cycle_grid : (int, int)
         Cell midpoints per axis (fill, dihedral) of the ``limit_cycle`` point set of a full run,
         1 to :data:`LIMIT_CYCLE_GRID_MAX` each (:meth:`Design.limit_cycle_points`).
+    spiral_divergence : {"reject", "accept"}
+        ``"accept"``: one slow real divergence meeting the required level's spiral
+        time-to-double minimum is accepted by ``closed_loop_stable`` and the margins
+        (MIL-F-8785C 3.3.1.3 permits a divergent spiral;
+        :func:`yawdamper.design.criteria.closed_loop_stable`,
+        :func:`yawdamper.design.margins.loop_margins`).  Over the envelope the stability map
+        then proves ``closed_loop_stable`` where it certifies ``Re < 0``; elsewhere the
+        spiral-decay map proves ``Re < ln 2 / T2_min`` and the grid that the one root with
+        ``Re >= 0`` is real.  Default ``"reject"``.
+    levels : tuple of (str, int)
+        Required level per criterion where it differs from ``level`` (only
+        :data:`yawdamper.design.criteria.LEVEL_OVERRIDABLE`; set per flight condition by
+        ``[envelope] conditions`` entries), with ``levels_basis`` the stated reason.
     """
 
     aircraft_class: str = "III"
@@ -185,8 +206,18 @@ class CriteriaSpec:
     lmi_inconclusive: Literal["fail", "pass"] = "fail"
     choice: Literal["default", "alternative"] = "default"
     limit_cycle_grid: tuple[int, int] = LIMIT_CYCLE_GRID
+    spiral_divergence: Literal["reject", "accept"] = "reject"
+    levels: tuple[tuple[str, int], ...] = ()
+    levels_basis: str = ""
 
     def __post_init__(self) -> None:
+        if self.spiral_divergence not in ("reject", "accept"):
+            raise InputError("spiral_divergence must be 'reject' or 'accept'", key="spiral_divergence",
+                             value=self.spiral_divergence)
+        for k, v in self.levels:
+            if k not in LEVEL_OVERRIDABLE or isinstance(v, bool) or v not in (1, 2, 3):
+                raise InputError(f"a per-criterion level is 1, 2 or 3 for one of {list(LEVEL_OVERRIDABLE)}",
+                                 key=f"levels.{k}", value=v)
         if self.aircraft_class not in CLASSES:
             raise InputError(f"class must be one of {list(CLASSES)}", key="class", value=self.aircraft_class)
         if self.category not in CATEGORIES:
@@ -311,8 +342,13 @@ class Design:
         changes: dict[str, Any] = {"conditions": (), "q_schedule": None}
         if condition is not None:
             changes |= {"condition": condition.name, "plant": condition.file}
+            crit = self.criteria
             if condition.category is not None:
-                changes["criteria"] = replace(self.criteria, category=condition.category)
+                crit = replace(crit, category=condition.category)
+            if condition.levels:
+                crit = replace(crit, levels=condition.levels, levels_basis=condition.levels_basis)
+            if crit is not self.criteria:
+                changes["criteria"] = crit
         qs = self.q_schedule
         if qs is not None:
             q = float(plant.flight.dynamic_pressure)
@@ -511,7 +547,7 @@ def design_from_dict(data: Mapping[str, Any], file: str = "<dict>") -> Design:
     c = r.table(data, "criteria", required=False)
     r.check_keys(c, {"class", "category", "level", "lmi_inconclusive", "choice", "names", "gain_margin_db",
                      "phase_margin_deg", "disk_margin_gm_db", "delay_margin_s", "nichols_region",
-                     "limit_cycle_grid", "note"}, "criteria")
+                     "limit_cycle_grid", "spiral_divergence", "note"}, "criteria")
     lvl = c.get("level", 1)
     if isinstance(lvl, bool) or lvl not in (1, 2, 3):
         raise r.err("expected 1, 2 or 3", "criteria.level", lvl)
@@ -528,7 +564,8 @@ def design_from_dict(data: Mapping[str, Any], file: str = "<dict>") -> Design:
                    requirement=req, names=tuple(names),
                    lmi_inconclusive=r.string(c, "lmi_inconclusive", "criteria", ("fail", "pass"), "fail"),
                    choice=r.string(c, "choice", "criteria", ("default", "alternative"), "default"),
-                   limit_cycle_grid=_limit_cycle_grid(r, c))
+                   limit_cycle_grid=_limit_cycle_grid(r, c),
+                   spiral_divergence=r.string(c, "spiral_divergence", "criteria", ("reject", "accept"), "reject"))
 
     e = r.table(data, "envelope", required=False)
     if e:

@@ -29,7 +29,7 @@ from ..design.cycle_criterion import LimitCycleCriterion
 from ..design.evaluate import ConditionsEvaluation, EnvelopeEvaluation
 from ..design.spec import Design
 from ..robust import CellResult, CertificateMap
-from ..robust.criteria import CERTIFIED_BY, condition_maps, deciding_map
+from ..robust.criteria import ACCEPTED_DIVERGENCE, CERTIFIED_BY, condition_maps, deciding_map, oscillatory_instability
 from ..units import deg
 from ._util import fmt
 from .records import CRITERIA, CriterionOutcome, DesignRecord, DesignResults
@@ -264,12 +264,13 @@ def criteria_outcomes(design: Design, results: DesignResults, points: str = "",
     if results.limit_cycle is not None:
         have["limit_cycle"] = limit_cycle_outcome(results.limit_cycle, limit_cycle_points)
     if design.multi_condition:  # per condition, then aggregated: a criterion passes at every condition
-        have |= _condition_outcomes(results, have)
+        have |= _condition_outcomes(results, have, design.criteria.spiral_divergence)
     else:
         for name in {*CERTIFIED_BY, *have}:
-            dec = deciding_map(name, results.lmi_maps)
+            dec = deciding_map(name, results.lmi_maps, design.criteria.spiral_divergence)
             if dec is not None:
-                have[name] = certificate_outcome(name, dec[0], dec[1], have.get(name))
+                have[name] = _refute_oscillatory(certificate_outcome(name, dec[0], dec[1], have.get(name)),
+                                                 dec[1], results.lmi_maps)
     required = tuple(n for n in CRITERIA if n in design.criteria.names)
     out = []
     for name in required:
@@ -281,7 +282,29 @@ def criteria_outcomes(design: Design, results: DesignResults, points: str = "",
     return tuple(sorted(out, key=lambda c: (not c.required, order.get(c.name, len(order)))))
 
 
-def _condition_outcomes(results: DesignResults, grid: Mapping[str, CriterionOutcome]) -> dict[str, CriterionOutcome]:
+def _refute_oscillatory(out: CriterionOutcome, implied: str, maps: Mapping[str, CertificateMap]) -> CriterionOutcome:
+    """Fail an accepted-divergence ``closed_loop_stable`` on an oscillatory stability-map witness.
+
+    Where :func:`~yawdamper.robust.criteria.deciding_map` decides ``closed_loop_stable`` by the
+    spiral-decay map (:data:`~yawdamper.robust.criteria.ACCEPTED_DIVERGENCE`), a violated cell of
+    the stability map whose witness is an oscillatory root with ``Re >= 0`` is a counterexample.
+    """
+    if implied != ACCEPTED_DIVERGENCE or out.status != "pass":
+        return out
+    cell = oscillatory_instability(maps)
+    if cell is None:
+        return out
+    lam = cell.witness_eigenvalue
+    assert lam is not None
+    return replace(out, status="fail", value=float(lam.real), unit="1/s",
+                   worst_point=_param_point(maps["stability"].names, cell.witness),
+                   message=f"the stability map holds an oscillatory root Re {lam.real:+.4g} 1/s "
+                           f"({abs(lam.imag):.4g} rad/s): only one real root may diverge",
+                   scope=f"refuted by the stability map: an oscillatory witness with Re >= 0; {out.scope}")
+
+
+def _condition_outcomes(results: DesignResults, grid: Mapping[str, CriterionOutcome],
+                        spiral_divergence: str = "reject") -> dict[str, CriterionOutcome]:
     """The map-decided criteria of a multi-condition design, aggregated over its conditions.
 
     Each condition's criterion is decided as for one condition (:func:`certificate_outcome`:
@@ -300,9 +323,11 @@ def _condition_outcomes(results: DesignResults, grid: Mapping[str, CriterionOutc
     for name in CERTIFIED_BY:
         per = []
         for cond, maps in per_maps.items():
-            dec = deciding_map(name, maps)
+            dec = deciding_map(name, maps, spiral_divergence)
             if dec is not None:
-                per.append((cond, certificate_outcome(name, dec[0], dec[1], per_grid.get(cond, {}).get(name)), dec))
+                per.append((cond, _refute_oscillatory(certificate_outcome(name, dec[0], dec[1],
+                                                                          per_grid.get(cond, {}).get(name)),
+                                                      dec[1], maps), dec))
         if not per:
             continue
         failing = [p for p in per if p[1].status != "pass"]
@@ -315,9 +340,13 @@ def _condition_outcomes(results: DesignResults, grid: Mapping[str, CriterionOutc
             scope = (f"fails at {len(failing)} of {nc} conditions ({', '.join(p[0] for p in failing)}); "
                      f"at {cond}: {rep.scope}")
         elif all(d[0].certified_everywhere for _, _, d in per):
-            implied = {d[1] for _, _, d in per if d[1]}
+            where: dict[str, list[str]] = {}
+            for c, _, d in per:
+                if d[1]:
+                    where.setdefault(d[1], []).append(c)
+            implied = [t if len(cs) == nc else f"at {', '.join(cs)}: {t}" for t, cs in sorted(where.items())]
             scope = (f"certified over the whole envelope ({nc} conditions, {cells} cells"
-                     + (f", {'; '.join(sorted(implied))}" if implied else "") + ")")
+                     + (f", {'; '.join(implied)}" if implied else "") + ")")
             if name in GRID_PART:
                 scope += f"; {GRID_PART[name]}"
             if g is not None:

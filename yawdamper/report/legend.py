@@ -80,7 +80,7 @@ def design_spec(design: Design, results: DesignResults) -> dict[str, Any]:
     th = _thresholds(results)
     first = next(iter(condition_maps(results.lmi_maps).values()), {})  # a multi-condition design: one condition's
     for name in LMI_CRITERIA:
-        dec = deciding_map(name, first)
+        dec = deciding_map(name, first, cs.spiral_divergence)
         if dec is not None:
             cmap = dec[0]
             decay = cmap.criterion != "dutch_roll"
@@ -91,7 +91,8 @@ def design_spec(design: Design, results: DesignResults) -> dict[str, Any]:
         th["limit_cycle"] = {"unit": "-", "kind": "max",
                              "levels": [1.0 if lv == cs.level else None for lv in (1, 2, 3)]}
     return {"class": cs.aircraft_class, "category": cs.category, "level": cs.level, "choice": cs.choice,
-            "lmi_inconclusive": cs.lmi_inconclusive, "required": [n for n in CRITERIA if n in cs.names],
+            "lmi_inconclusive": cs.lmi_inconclusive, "spiral_divergence": cs.spiral_divergence,
+            "required": [n for n in CRITERIA if n in cs.names],
             "requirement": {"gain_margin_db": cs.requirement.gain_margin_db,
                             "phase_margin_deg": cs.requirement.phase_margin_deg,
                             "disk_margin_gm_db": cs.requirement.disk_margin_gm_db},

@@ -405,13 +405,15 @@ def _conditions_data(design: Design, ev: ConditionsEvaluation, data: dict[str, A
         at = ev.at(k)
         gains = [pt.damper.gain_cr2144 for r in at.points for pt in r]
         fails = at.failures
+        levels = "; ".join(f"{n} Level {lv}" for n, lv in cond.levels)
         rows.append([cond.name, cond.file, cond.dynamic_pressure, one.criteria.category,
+                     f"{levels} ({cond.levels_basis})" if levels else "the design's",
                      f"{min(gains):.4g} .. {max(gains):.4g}", ", ".join(fails) or "none"])
-    data["conditions"] = [dict(zip(("name", "plant", "dynamic_pressure_Pa", "category", "gain_range_s",
+    data["conditions"] = [dict(zip(("name", "plant", "dynamic_pressure_Pa", "category", "levels", "gain_range_s",
                                     "failures"), r, strict=True)) for r in rows]
     data["tables"].append({"title": f"Flight conditions ({len(rows)}; grid evidence per condition)",
-                           "columns": ["condition", "plant", "q [Pa]", "category", "gain (CR-2144) [s]",
-                                       "fails on the grid"], "rows": rows})
+                           "columns": ["condition", "plant", "q [Pa]", "category", "required levels",
+                                       "gain (CR-2144) [s]", "fails on the grid"], "rows": rows})
     data["summary"].insert(0, ["flight conditions", f"{len(rows)}: {', '.join(r[0] for r in rows)}"])
 
 
@@ -461,7 +463,8 @@ def lmi_summary_table(design: Design, maps: dict[str, CertificateMap]) -> dict[s
         ww = m.worst_witness
         wf = m.worst_found
         own = condition_maps(maps).get(k.rpartition(CONDITION_SEP)[0], maps)  # this map's condition
-        decides = [c for c in design.criteria.names if (d := deciding_map(c, own)) is not None and d[0] is m]
+        sd = design.criteria.spiral_divergence
+        decides = [c for c in design.criteria.names if (d := deciding_map(c, own, sd)) is not None and d[0] is m]
         cols[k] = [", ".join(decides) or "shown only (not gated)", "PASS" if m.passed else "FAIL", m.requirement,
                    m.max_depth, sum(n.values()),
                    f"{n['certified']} / {n['violated']} / {n['inconclusive']}",

@@ -24,6 +24,12 @@ the required Dutch roll criteria only (the others relaxed to a negligible bound)
 violated and more than one is required, one map per criterion says which fails (an
 inconclusive map leaves every Dutch roll criterion it covers unproved).
 
+A design that accepts a slow spiral divergence (``[criteria] spiral_divergence = "accept"``,
+MIL-F-8785C 3.3.1.3) has ``closed_loop_stable`` proved by the stability map where that map is
+certified everywhere; elsewhere by the spiral-decay map (every root ``Re < ln 2 / T2_min``),
+with the rest, that the one root with ``Re >= 0`` is real, from the grid
+(:data:`ACCEPTED_DIVERGENCE`); a stability-map witness that is oscillatory refutes it.
+
 Not proved by any map (evidence of the grid only, stated in each outcome): ``roll_tau``, the
 margins, and the raise of the ``zeta omega`` minimum where ``omega^2 |phi/beta| > 20``
 (MIL-F-8785C Table VI footnote; the map proves the Table VI value).
@@ -41,10 +47,10 @@ from ..design.criteria import load_criteria
 from ..design.spec import Design
 from ..plant import Plant
 from ..progress import Progress
-from .bnb import DUTCH_ROLL_LEVEL1_CLASS_III_C, CertificateMap, Criterion, certificate_map
+from .bnb import DUTCH_ROLL_LEVEL1_CLASS_III_C, CellResult, CertificateMap, Criterion, certificate_map
 
-__all__ = ["CERTIFIED_BY", "DUTCH_ROLL_CRITERIA", "MapPlan", "plan_maps", "certify_design", "condition_maps",
-           "deciding_map"]
+__all__ = ["ACCEPTED_DIVERGENCE", "CERTIFIED_BY", "DUTCH_ROLL_CRITERIA", "MapPlan", "plan_maps", "certify_design",
+           "condition_maps", "deciding_map", "oscillatory_instability"]
 
 #: The map kind that decides each criterion over the whole envelope.
 CERTIFIED_BY: dict[str, str] = {
@@ -52,6 +58,10 @@ CERTIFIED_BY: dict[str, str] = {
     "dutch_roll_zeta": "dutch_roll", "dutch_roll_zeta_omega": "dutch_roll", "dutch_roll_omega": "dutch_roll",
     "lmi_dutch_roll_damping": "dutch_roll",
 }
+#: How ``closed_loop_stable`` is decided where a slow spiral divergence is accepted and the stability
+#: map is not certified everywhere (the implication :func:`deciding_map` reports).
+ACCEPTED_DIVERGENCE = ("slow spiral divergence accepted (spiral_divergence = \"accept\"): the map proves every "
+                       "root Re < ln 2 / T2_min; that the one root with Re >= 0 is real rests on the grid")
 #: The Dutch roll criteria, in the order of the map's ``dutch_roll`` thresholds.
 DUTCH_ROLL_CRITERIA = ("dutch_roll_zeta", "dutch_roll_zeta_omega", "dutch_roll_omega")
 #: A Dutch roll minimum that is not required (it constrains nothing the model can reach).
@@ -101,8 +111,9 @@ def plan_maps(design: Design, names: Sequence[str] | None = None) -> MapPlan:
         z, zw, w = (max(float(v), _RELAXED) if n in dr_names else _RELAXED
                     for n, v in zip(DUTCH_ROLL_CRITERIA, full, strict=True))
         dr = (z, zw, w)
+    accept = cs.spiral_divergence == "accept" and "closed_loop_stable" in req
     return MapPlan(stability="closed_loop_stable" in req,
-                   spiral=any(n in req for n in ("spiral_T2", "lmi_spiral_decay")),
+                   spiral=accept or any(n in req for n in ("spiral_T2", "lmi_spiral_decay")),
                    t2_min=t2 if math.isfinite(t2) else math.inf, dutch_roll=dr, dutch_roll_names=dr_names)
 
 
@@ -181,18 +192,41 @@ def condition_maps(maps: Mapping[str, CertificateMap]) -> dict[str, dict[str, Ce
     return out
 
 
-def deciding_map(name: str, maps: Mapping[str, CertificateMap]) -> tuple[CertificateMap, str] | None:
+def deciding_map(name: str, maps: Mapping[str, CertificateMap],
+                 spiral_divergence: str = "reject") -> tuple[CertificateMap, str] | None:
     """The map that decides criterion ``name`` and how (``""``, or the implication used).
 
-    ``None`` when no map decides it (not a map criterion, or its map was not computed).
+    ``None`` when no map decides it (not a map criterion, or its map was not computed).  With
+    ``spiral_divergence = "accept"`` (the design's), ``closed_loop_stable`` falls back to the
+    spiral-decay map where the stability map is not certified everywhere
+    (:data:`ACCEPTED_DIVERGENCE`).
     """
     kind = CERTIFIED_BY.get(name)
     if kind is None:
         return None
+    if (name == "closed_loop_stable" and spiral_divergence == "accept" and "spiral_decay" in maps
+            and not ("stability" in maps and maps["stability"].certified_everywhere)):
+        return maps["spiral_decay"], ACCEPTED_DIVERGENCE
     if name in maps:
         return maps[name], ""
     if kind in maps:
         return maps[kind], ""
     if kind == "spiral_decay" and "stability" in maps and maps["stability"].certified_everywhere:
         return maps["stability"], "which proves it (Re < 0 < ln 2 / T2_min)"
+    return None
+
+
+def oscillatory_instability(maps: Mapping[str, CertificateMap], tol: float = 1e-9) -> CellResult | None:
+    """A stability-map cell whose witness is an oscillatory root with ``Re >= 0``, or None.
+
+    Where a slow spiral divergence is accepted such a witness is a counterexample all the same:
+    only one real root may lie in the right half plane.
+    """
+    m = maps.get("stability")
+    if m is None:
+        return None
+    for c in m.cells:
+        lam = c.witness_eigenvalue
+        if c.status == "violated" and lam is not None and lam.real >= 0 and abs(lam.imag) > tol * max(1.0, abs(lam)):
+            return c
     return None

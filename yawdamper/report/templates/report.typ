@@ -107,7 +107,7 @@
 = Summary
 #table(columns: (auto, 1.4fr, auto, auto, auto, auto, 1fr, 1fr), align: left,
   table.header([*design*], [*criteria*], [*formulation*], [*gain (CR-2144) [s]*], [*washout [1/s]*], [*outcome*], [*failing required criteria*], [*expected*]),
-  ..designs.map(d => (val(d.name), [MIL-F-8785C Class #d.spec.class, Category #d.spec.category, Level #d.spec.level#if d.spec.choice == "alternative" [ (alternative thresholds)]], d.formulation, val(d.damper.gain_cr2144), val(d.damper.washout),
+  ..designs.map(d => (val(d.name), [MIL-F-8785C Class #d.spec.class, Category #d.spec.category, Level #d.spec.level#if d.spec.choice == "alternative" [ (alternative thresholds)]#if d.spec.spiral_divergence == "accept" [; a slow spiral divergence accepted (MIL-F-8785C 3.3.1.3)]], d.formulation, val(d.damper.gain_cr2144), val(d.damper.washout),
     table.cell(fill: stfill(if d.outcome.passed { "pass" } else { "fail" }), sttext(if d.outcome.passed { "pass" } else { "fail" })),
     val(d.outcome.failures.join(", ", default: "--")),
     [#d.expected.outcome #if d.expected.failures.len() > 0 [(#brk(d.expected.failures.join(", ")))] #if not d.outcome.as_expected [-- differs]])).flatten())
