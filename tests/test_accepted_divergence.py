@@ -151,8 +151,8 @@ def test_shipped_q_scheduled_design_passes_on_a_grid_at_every_condition():
     pt = fc8.points[0][0]
     assert "accepted slow divergence" in pt.assessment.get("closed_loop_stable").note
     assert pt.margins is not None and pt.margins.margins_defined and not pt.margins.closed_loop_stable
-    assert "Level 2 required here" in pt.assessment.get("roll_tau").note
-    assert "Level 2" not in ev.at("FC2").points[0][0].assessment.get("roll_tau").note
+    assert "Level 2" not in pt.assessment.get("roll_tau").note
+    assert "Level 2 required here" in ev.at("FC10").points[0][0].assessment.get("roll_tau").note
 
 
 # ------------------------------------------------------------------ maps and gate
