@@ -544,7 +544,10 @@ def _boundaries(plant: Plant, tanks: tuple[str, ...], rng: tuple[float, float]) 
 
 
 def _design_name(design: DesignLike) -> str:
-    return str(getattr(design, "name", None) or type(design).__name__)
+    """The design's name, with its flight condition when it is one condition of a multi-condition design."""
+    name = str(getattr(design, "name", None) or type(design).__name__)
+    cond = getattr(design, "condition", "")
+    return f"{name} at {cond}" if cond else name
 
 
 def certificate_map(plant: Plant, design: DesignLike, box: ParameterBox | None = None, *,
