@@ -7,8 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from yawdamper.robust import lmi
-from yawdamper.robust.enclosure import MatrixEnclosure
+from yawdamper.design.spec import load_design
+from yawdamper.robust import ClosedLoopFamily, ParameterBox, enclose, lmi
+from yawdamper.robust.bnb import MAX_VERTEX_COORDINATES, sigma_from_t2
+from yawdamper.robust.enclosure import MatrixEnclosure, norm2_bound
+
+from .conftest import ROOT
 
 
 def spring_family(k1: float, k2: float, c: float, eps: float = 0.0) -> MatrixEnclosure:
@@ -140,3 +144,52 @@ def test_witness_samples_stay_linear_in_the_dimension():
     assert len(pts) == 81 and np.all(np.abs(pts) <= 1.0)
     assert np.any(np.all(pts == 0.0, axis=1))  # the centre
     assert len(ParameterBox.fill_dihedral().grid(3)) == 9  # small boxes keep the tensor grid
+
+
+def _entrywise(A0, slopes, R):
+    """A hand-built enclosure with an entrywise remainder bound ``|Delta| <= R``."""
+    enc = MatrixEnclosure.from_affine(A0, slopes)
+    R = np.asarray(R, dtype=float)
+    return MatrixEnclosure(G0=enc.G0, slopes=enc.slopes, remainder=R, eps=norm2_bound(R),
+                           coordinates=enc.coordinates, states=enc.states, scale=enc.scale,
+                           remainder_parts=enc.remainder_parts)
+
+
+@pytest.mark.parametrize("enc, sigma, refuted", [
+    (spring_family(1.0, 1.8, 0.5), 0.0, False),  # certified
+    (spring_family(1.0, 3.0, 0.5), 0.0, False),  # every member stable, no common P: not refuted
+    (spring_family(-0.5, 1.0, 0.5), 0.0, True),  # an unstable vertex
+    (MatrixEnclosure.from_affine([[0.0, 1.0], [-2.0, -0.6]]), -0.29, False),
+    (MatrixEnclosure.from_affine([[0.0, 1.0], [-2.0, -0.6]]), -0.31, True),
+    (_entrywise([[0.0, 1.0], [-1.0, -0.5]], [], [[0.0, 0.0], [0.0, 0.2]]), 0.0, False),  # damping 0.3..0.7
+    (_entrywise([[0.0, 1.0], [-1.0, -0.5]], [], [[0.0, 0.0], [0.0, 0.6]]), 0.0, True),  # damping down to -0.1
+    (_entrywise([[0.0, 1.0], [-1.0, -0.5]], [[[0.0, 0.0], [-0.3, 0.0]]], [[0.0, 0.0], [0.8, 0.0]]), 0.0, True),
+])
+def test_refutation_and_sdp_agree(enc, sigma, refuted):
+    """Where the enclosure holds a member breaking the bound, the SDP fails; where the SDP
+    certifies, nothing is refuted; and a refuted cell skips the solver without a certificate."""
+    r = lmi.decay_refutation(enc, sigma)
+    assert (r > sigma) is refuted
+    full = lmi.decay_certificate(enc, sigma)
+    if refuted:
+        assert not full.certified
+        skipped = lmi.decay_certificate(enc, sigma, refute=True)
+        assert not skipped.certified and skipped.status in ("refuted", "candidate")
+    else:
+        assert lmi.decay_certificate(enc, sigma, refute=True).certified is full.certified
+
+
+def test_refutation_skips_only_sdps_that_fail_on_the_published_model(plant):
+    """Real cells of the published model's spiral map (the strip next to the empty tank):
+    a large cell whose enclosure is refuted, where the SDP indeed fails, and a small cell the
+    SDP certifies, which the refutation leaves to it."""
+    design = load_design(ROOT / "designs" / "abzug1996-baseline-published-model.toml")
+    fam = ClosedLoopFamily(plant, design, formulation=design.formulation)
+    sigma = sigma_from_t2(20.0)
+    deg = math.radians(1.0)
+    for box, refuted in ((ParameterBox.fill_dihedral((0.0625, 0.125), (-1.183 * deg, 2.221 * deg)), True),
+                         (ParameterBox.fill_dihedral((0.0391, 0.0469), (-1.183 * deg, 2.221 * deg)), False)):
+        piece = [pc for pc in fam.pieces(box, small_fill=True) if pc.structure][0]
+        enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales).folded(MAX_VERTEX_COORDINATES)
+        assert (lmi.decay_refutation(enc, sigma) > sigma) is refuted
+        assert lmi.decay_certificate(enc, sigma, blocks=piece.blocks).certified is not refuted

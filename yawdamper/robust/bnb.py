@@ -21,7 +21,9 @@ Each cell is handled in this order:
    rigorously, :meth:`~.family.ClosedLoopFamily.candidate_structures`) the closed-loop pencil
    is enclosed over the whole cell (:func:`~.enclosure.enclose`, interval arithmetic, no
    sampling) and the LMI of :mod:`.lmi` is tried, first as a candidate, then with the solver.
-   All structures certified: **certified**.
+   All structures certified: **certified**.  Above the depth limit the solver is not called
+   where a member of the enclosure breaks the decay bound (:func:`~.lmi.decay_refutation`:
+   then no certificate exists on the cell and the SDP could only fail); the cell is split.
 3. Otherwise the cell is split in two along the axis that contributes most to the
    enclosure (relative to the root box) until ``max_depth``.  At the depth limit a local
    search from the worst sample (:func:`scipy.optimize.minimize`, Nelder-Mead, bounded)
@@ -414,13 +416,17 @@ def _local_search(ctx: _Context, box: ParameterBox, z0: np.ndarray) -> tuple[flo
 MAX_VERTEX_COORDINATES = 5
 
 
-def _certify(ctx: _Context, piece: CellPiece, hint: np.ndarray | None) -> tuple[LMICertificate, MatrixEnclosure]:
+def _certify(ctx: _Context, piece: CellPiece, hint: np.ndarray | None, depth: int
+             ) -> tuple[LMICertificate, MatrixEnclosure]:
+    """Enclose one structure and certify it.  Above the depth limit a decay cell whose
+    enclosure holds a member breaking the bound (:func:`~.lmi.decay_refutation`) skips the
+    SDP (which could only fail) and is split; at the depth limit the SDP is always solved."""
     enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
     if ctx.criterion == "dutch_roll":
         return _region(ctx, enc)
     enc = enc.folded(MAX_VERTEX_COORDINATES)
     cert = decay_certificate(enc, ctx.sigma, blocks=piece.blocks, solver=ctx.solver,
-                             hints=() if hint is None else (hint,))
+                             hints=() if hint is None else (hint,), refute=depth < ctx.max_depth)
     return cert, enc
 
 
@@ -475,7 +481,7 @@ def _process(args: tuple[_Context, ParameterBox, int, Hints]) -> CellResult | tu
     new_hints: Hints = {}
     ok = True
     for piece in pieces:
-        cert, enc = _certify(ctx, piece, hints.get(piece.structure))
+        cert, enc = _certify(ctx, piece, hints.get(piece.structure), depth)
         certs.append(cert)
         encs.append(enc)
         methods.append(cert.method + (f"/{piece.note}" if piece.note else ""))

@@ -330,8 +330,68 @@ def _check_P(P: np.ndarray, As: Sequence[np.ndarray], sigma: float, rem: _Remain
     return w, P
 
 
+#: Iterations of the worst-member ascent of :func:`decay_refutation` from each vertex.
+REFUTE_ITERATIONS = 8
+
+
+def decay_refutation(enc: MatrixEnclosure, sigma: float, *, iterations: int = REFUTE_ITERATIONS) -> float:
+    """Largest real part found on members of the enclosure: a proof that no decay LMI exists.
+
+    The members tried are ``M = A(v) + D`` with ``v`` a vertex of ``[-1, 1]^k`` and
+    ``|D| <= R`` entrywise (the remainder bound of the enclosure), so each is in the set that
+    every form of the decay certificate covers (norm, Young and row-scaled Young forms all
+    imply ``He(P M) - 2 sigma P < 0`` for it).  If ``M x = lambda x`` with ``Re lambda >=
+    sigma``, then ``x^H (He(P M) - 2 sigma P) x = 2 (Re lambda - sigma) x^H P x >= 0`` for
+    every ``P > 0``: no certificate of this module exists on the cell, and an SDP there can
+    only fail.  So a caller may skip the SDP and split the cell; this never gives a
+    certificate (it only ever withholds one), and a member of the enclosure is not a point of
+    the family, so it is never a witness either.
+
+    The search is a first-order ascent (as the power iteration of a real-mu lower bound):
+    from each vertex, the eigenvalue with the largest real part, its left and right
+    eigenvectors ``y, x``, and ``d Re lambda / d M_ij = Re(conj(y_i) x_j / y^H x)``; the
+    next member takes the vertex and the sign pattern of ``D = +-R`` that increase it.
+
+    Returns
+    -------
+    float
+        The largest real part found minus a bound on its rounding
+        (``1e-10 (1 + ||M||_1)``): above ``sigma``, no decay certificate exists.
+    """
+    R = np.asarray(enc.remainder, dtype=float)
+    if not (np.all(np.isfinite(R)) and np.all(np.isfinite(enc.G0))):
+        return -math.inf
+    best = -math.inf
+    for z0 in enc.vertex_coordinates():
+        z, D = z0, np.zeros_like(R)
+        for _ in range(max(1, iterations)):
+            M = enc.at(z) + D
+            try:
+                w, vl, vr = scipy.linalg.eig(M, left=True, right=True)
+            except (np.linalg.LinAlgError, ValueError, scipy.linalg.LinAlgError):
+                break
+            i = int(np.argmax(w.real))
+            best = max(best, float(w[i].real) - 1e-10 * (1.0 + float(np.abs(M).sum(axis=0).max())))
+            if best > sigma:
+                return best
+            s = np.vdot(vl[:, i], vr[:, i])
+            if not (np.isfinite(s) and abs(s) > 0):
+                break
+            G = np.real(np.conj(vl[:, i])[:, None] * vr[:, i][None, :] / s)
+            zn = z0.copy()
+            var = list(enc.varying)
+            if var:
+                zn[var] = np.where(np.tensordot(enc.slopes[var], G, axes=([1, 2], [0, 1])) >= 0, 1.0, -1.0)
+            Dn = np.where(G >= 0, R, -R)
+            if np.array_equal(zn, z) and np.array_equal(Dn, D):
+                break
+            z, D = zn, Dn
+    return best
+
+
 def decay_certificate(enc: MatrixEnclosure, sigma: float, *, blocks: Sequence[Sequence[int]] | None = None,
-                      solver: bool = True, hints: Sequence[np.ndarray] = ()) -> LMICertificate:
+                      solver: bool = True, hints: Sequence[np.ndarray] = (), refute: bool = False
+                      ) -> LMICertificate:
     """Prove ``Re(lambda) < sigma`` for every matrix of the enclosure.
 
     Candidates are tried first (``hints``, e.g. the ``P`` of the parent cell or of a
@@ -351,6 +411,10 @@ def decay_certificate(enc: MatrixEnclosure, sigma: float, *, blocks: Sequence[Se
         Call the SDP solver when no candidate certifies.
     hints : sequence of ndarray
         Candidate Lyapunov matrices (same scaled coordinates).
+    refute : bool
+        Before the SDP, look for a member of the enclosure that breaks the decay bound
+        (:func:`decay_refutation`); where one is found no certificate exists and the SDP is
+        not solved (status ``refuted``; the best candidate ``P`` is returned).
 
     Returns
     -------
@@ -387,6 +451,9 @@ def decay_certificate(enc: MatrixEnclosure, sigma: float, *, blocks: Sequence[Se
     if not solver:
         return LMICertificate("decay", False, "candidate_failed", "", -best_w, eps, sigma, nv,
                               time.perf_counter() - t0, best_P)
+    if refute and decay_refutation(enc, sigma) > sigma:
+        return LMICertificate("decay", False, "refuted", "", -best_w, eps, sigma, nv, time.perf_counter() - t0,
+                              best_P)
     rows = rem.rows or None
     prob, pA, psig, pw, vP, vm = _decay_problem(n, nv, mask, rows)
     for par, A in zip(pA, As, strict=True):
