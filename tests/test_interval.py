@@ -64,6 +64,28 @@ def test_trig_ranges_include_interior_extrema():
     assert c.hi == 1.0 and c.lo == -1.0
 
 
+def test_solve_keeps_the_block_triangular_structure():
+    """The published model's pencil: the fuel row couples to the airframe rows, not the other
+    way.  Its large coupling (4.63 on r-dot) must not become a pivot: the airframe unknowns
+    then do not depend on the fuel row's intervals, and their enclosure is as narrow as the
+    2 x 2 airframe solve's (a row exchange widened it about 85-fold on a map cell)."""
+    c = Interval.variable(-0.108, 0.0576, 0, 1)
+    M = np.array([[1.0, -0.0613, 0.0], [-0.0192, 1.0, 0.0], [c, 4.63, 1.0]], dtype=object)
+    B = np.array([[Interval(1.0, 1.1)], [Interval(2.0, 2.1)], [Interval(-67.0, -66.0)]], dtype=object)
+    X = solve(M, B)
+    corners = [np.linalg.solve(np.array([[1.0, -0.0613], [-0.0192, 1.0]]), [b0, b1])
+               for b0 in (1.0, 1.1) for b1 in (2.0, 2.1)]
+    for i in (0, 1):
+        lo, hi = min(x[i] for x in corners), max(x[i] for x in corners)
+        assert X[i, 0].lo <= lo + 1e-12 and X[i, 0].hi >= hi - 1e-12  # float solves are not exact
+        assert X[i, 0].hi - X[i, 0].lo <= 1.01 * (hi - lo)
+    for cv in np.linspace(-0.108, 0.0576, 5):  # and the fuel row still encloses every member
+        Mf = np.array([[1.0, -0.0613, 0.0], [-0.0192, 1.0, 0.0], [cv, 4.63, 1.0]])
+        for b in ((1.0, 2.0, -67.0), (1.1, 2.1, -66.0), (1.0, 2.1, -66.5)):
+            x = np.linalg.solve(Mf, b)
+            assert all(X[i, 0].lo - 1e-12 <= x[i] <= X[i, 0].hi + 1e-12 for i in range(3))
+
+
 def test_solve_encloses_the_inverse_over_the_box():
     M = np.array([[4.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]])
     Mi = np.array(M, dtype=object)

@@ -187,8 +187,9 @@ def test_refutation_skips_only_sdps_that_fail_on_the_published_model(plant):
     fam = ClosedLoopFamily(plant, design, formulation=design.formulation)
     sigma = sigma_from_t2(20.0)
     deg = math.radians(1.0)
-    for box, refuted in ((ParameterBox.fill_dihedral((0.0625, 0.125), (-1.183 * deg, 2.221 * deg)), True),
-                         (ParameterBox.fill_dihedral((0.0391, 0.0469), (-1.183 * deg, 2.221 * deg)), False)):
+    for box, refuted in ((ParameterBox.fill_dihedral((0.0625, 0.25), (-1.183 * deg, 5.625 * deg)), True),
+                         (ParameterBox.fill_dihedral((0.0, 0.0625), (-1.183 * deg, 5.625 * deg)), True),
+                         (ParameterBox.fill_dihedral((0.0625, 0.125), (-1.183 * deg, 5.625 * deg)), False)):
         piece = [pc for pc in fam.pieces(box, small_fill=True) if pc.structure][0]
         enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales).folded(MAX_VERTEX_COORDINATES)
         assert (lmi.decay_refutation(enc, sigma) > sigma) is refuted

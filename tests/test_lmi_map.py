@@ -59,10 +59,16 @@ def test_family_uncertain_parameters_equal_the_changed_plant(plant):
     np.testing.assert_allclose(A, np.asarray(cl.A)[np.ix_(keep, keep)], rtol=1e-12, atol=1e-10)
 
 
-def test_enclosure_contains_the_matrix_at_random_points(plant):
+@pytest.mark.parametrize("formulation, fill, dihedral", [
+    ("consistent", (0.6, 0.8), (1.5, 3.0)),
+    ("consistent", (0.0, 0.1), (-1.0, 5.0)),
+    ("abzug1996", (0.0, 0.0625), (-1.183, 5.625)),  # the fuel row's coupling to the airframe rows
+    ("abzug1996", (0.5, 0.75), (-1.183, 5.625)),
+])
+def test_enclosure_contains_the_matrix_at_random_points(plant, formulation, fill, dihedral):
     """Oracle: on a sloshing cell, A(q) at random points lies in G0 + sum z G_i +- R."""
-    fam = ClosedLoopFamily(plant, BASELINE)
-    box = ParameterBox.fill_dihedral((0.6, 0.8), (1.5 * DEG, 3.0 * DEG))
+    fam = ClosedLoopFamily(plant, BASELINE, formulation=formulation)
+    box = ParameterBox.fill_dihedral(fill, (dihedral[0] * DEG, dihedral[1] * DEG))
     piece = [pc for pc in fam.pieces(box) if pc.structure][0]
     enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
     t = enc.scale

@@ -254,11 +254,13 @@ def test_shipped_report_files_and_sizes(shipped_run):
         assert c["scope"].startswith("no violation found on 9 points (3 x 3 grid: 1 x 1 cell midpoints")
     lmi = {d["name"]: {c["name"]: c for c in d["criteria"]} for d in data["designs"]}
     # the quick maps are conclusive: the same verdicts as the gate test records, as certificates
-    for name in ("abzug1996-baseline", "scheduled"):
+    # (the published model too: its heading root is unstable, refuted by the stability map, but
+    # slower than ln 2 / 20 s, which its spiral map proves)
+    for name in ("abzug1996-baseline", "scheduled", "abzug1996-baseline-published-model"):
         c = lmi[name]["lmi_spiral_decay"]
         assert c["status"] == "pass" and c["evidence"] == "certificate"
         assert c["scope"].startswith("certified over the whole envelope")
-    assert lmi["abzug1996-baseline-published-model"]["lmi_spiral_decay"]["status"] == "fail"
+    assert lmi["abzug1996-baseline-published-model"]["closed_loop_stable"]["status"] == "fail"
     # a criterion shown but not required never counts as a failure (the published-model design
     # does not require lmi_dutch_roll_damping; its Dutch roll map decides it all the same)
     shown_any = False

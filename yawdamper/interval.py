@@ -442,13 +442,24 @@ def interval_matrix_bounds(M: object) -> tuple[object, object]:
     return lo, hi
 
 
+#: Threshold of the pivot choice of :func:`solve`: the diagonal is kept while its midpoint's
+#: magnitude is at least this fraction of the largest in its column (the growth of the
+#: elimination stays below ``(1 + 1/PIVOT_THRESHOLD)`` per step).
+PIVOT_THRESHOLD = 0.1
+
+
 def solve(M: object, B: object) -> object:
     """``M^-1 B`` by Gaussian elimination for matrices of floats or intervals (object arrays).
 
-    Rows are pivoted by the magnitudes of the midpoints (the pivot order is a fixed
-    permutation, so the result is an enclosure of ``M^-1 B`` for every matrix in ``M``'s
-    intervals; a pivot interval that contains 0 gives unbounded entries).  For float
-    matrices use :func:`numpy.linalg.solve`.
+    Rows are pivoted by the magnitudes of the midpoints with a threshold: the diagonal is
+    kept while its midpoint is at least :data:`PIVOT_THRESHOLD` times the largest below it
+    and its interval excludes 0 (threshold partial pivoting, as in sparse LU).  Any fixed pivot order gives an
+    enclosure of ``M^-1 B`` for every matrix in ``M``'s intervals (a pivot interval that
+    contains 0 gives unbounded entries); keeping the diagonal keeps the structure of the
+    model's pencils (block-triangular coupling of the fuel rows to the airframe rows, a
+    symmetric positive definite mass matrix), where a row exchange would express one
+    airframe row through the fuel row and widen every interval it touches (the dependency
+    problem).  For float matrices use :func:`numpy.linalg.solve`.
     """
     import numpy as np
 
@@ -465,6 +476,10 @@ def solve(M: object, B: object) -> object:
 
     for k in range(n):
         p = max(range(k, n), key=lambda i: abs(mid(A[i, k])))
+        d = A[k, k]
+        if (abs(mid(d)) >= PIVOT_THRESHOLD * abs(mid(A[p, k]))
+                and not (isinstance(d, Interval) and d.lo <= 0.0 <= d.hi)):
+            p = k
         if p != k:
             A[[k, p]] = A[[p, k]]
             X[[k, p]] = X[[p, k]]

@@ -82,11 +82,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated subset of html,pdf,json (default: all three); report files of "
                         "the other formats are removed from OUTDIR, so it holds one run's files")
     p.add_argument("--quick", action="store_true",
-                   help="coarse grids for a fast look (6 x 5 envelope, 50 gains, LMI depth 2 -- too shallow "
-                        "to certify the spiral criterion, see --lmi-depth -- 30-s transient, limit_cycle on "
+                   help="coarse grids for a fast look (6 x 5 envelope, 50 gains, LMI depth 12, which gives "
+                        "the shipped designs the full report's verdicts, 30-s transient, limit_cycle on "
                         "3 x 3 points and no simulated cycle)")
     p.add_argument("--lmi-depth", type=int, default=None, metavar="N",
-                   help="depth limit of the spiral-decay LMI map, 0..20 (default 14, --quick 2); 14 is "
+                   help="depth limit of the certificate maps, 0..20 (default 14, --quick 12); 11 is "
                         "conclusive for the shipped designs")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--gate", action="store_true",

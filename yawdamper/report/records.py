@@ -65,9 +65,10 @@ class ReportOptions:
         Points of the fuel mass locus.
     lmi_depth : int
         Branch-and-bound depth limit of every certificate map (stability, spiral decay,
-        Dutch roll region; :func:`yawdamper.robust.criteria.certify_design`).  The shipped
-        passing designs certify at depth 10 or less, so ``--quick`` (10) and the full report
-        (14) give them the same verdicts; a deeper limit only refines undecided cells.
+        Dutch roll region; :func:`yawdamper.robust.criteria.certify_design`).  Every map of
+        the shipped designs is conclusive at depth 11 or less, so ``--quick`` (12, the default
+        of :func:`~yawdamper.robust.certificate_map`) and the full report (14) give them the
+        same verdicts; a deeper limit only refines undecided cells.
     t_end : float
         Length of the nonlinear rudder-pulse transient [s].
     executor : concurrent.futures.Executor or None
@@ -101,7 +102,7 @@ class ReportOptions:
     @classmethod
     def make(cls, quick: bool = False, **changes: Any) -> ReportOptions:
         """Default options for a quick or a full run, with ``changes`` applied."""
-        base: dict[str, Any] = (dict(quick=True, envelope_shape=(6, 5), n_gains=50, n_fuel=40, lmi_depth=10,
+        base: dict[str, Any] = (dict(quick=True, envelope_shape=(6, 5), n_gains=50, n_fuel=40, lmi_depth=12,
                                      t_end=30.0) if quick else dict(quick=False))
         base.update(changes)
         return cls(**base)
