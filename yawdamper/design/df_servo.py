@@ -93,14 +93,19 @@ def servo_periodic_df(a, Om, zeta: float, p: float, n: int = 1000, newton: int =
     y, r, _ = _servo_rk4_half(y, r, a, Om, zeta, p, n)  # warm-up half period, then flip sign
     y, r = -y, -r
     scale = np.maximum(np.abs(a), 1.0)
+    d = 1e-7 * scale
+    m = a.size
+    a3, Om3 = np.tile(a, 3), np.tile(Om, 3)
     for _ in range(newton):
-        y1, r1, _ = _servo_rk4_half(y, r, a, Om, zeta, p, n)
+        # the residual run and its two finite-difference runs as one vectorized integration:
+        # element by element the same arithmetic as three calls, a third of the Python loop
+        ys, rs, _ = _servo_rk4_half(np.concatenate([y, y + d, y]), np.concatenate([r, r, r + 1e-7]), a3, Om3,
+                                    zeta, p, n)
+        y1, ya, yb = ys[:m], ys[m:2 * m], ys[2 * m:]
+        r1, ra, rb = rs[:m], rs[m:2 * m], rs[2 * m:]
         Fy, Fr = y1 + y, r1 + r
         if np.max(np.abs(Fy) / scale + np.abs(Fr)) < 1e-11:
             break
-        d = 1e-7 * scale
-        ya, ra, _ = _servo_rk4_half(y + d, r, a, Om, zeta, p, n)
-        yb, rb, _ = _servo_rk4_half(y, r + 1e-7, a, Om, zeta, p, n)
         J11, J21 = (ya + y + d - Fy) / d, (ra + r - Fr) / d
         J12, J22 = (yb + y - Fy) / 1e-7, (rb + r + 1e-7 - Fr) / 1e-7
         det = J11 * J22 - J12 * J21
