@@ -146,3 +146,34 @@ def test_report_and_plots_modules_are_small_and_typed():
         text = p.read_text(encoding="utf-8")
         assert len(text.splitlines()) <= 800, p.name
         assert "design: Any" not in text and "_attr(" not in text and "_need(" not in text, p.name
+
+
+@pytest.mark.slow
+def test_parallel_collection_gives_the_serial_records(plant):
+    """With a pool and several designs, whole sections run as tasks in the workers
+    (collect._collect_parallel); the records are those of the serial collection."""
+    import json
+
+    from yawdamper.parallel import executor_from
+    from yawdamper.report.collect import collect_report
+
+    designs = [load_design(ROOT / "designs" / f) for f in ("retuned-fixed-gain.toml",
+                                                           "abzug1996-baseline-published-model.toml")]
+    opts = ReportOptions.make(quick=True, sections=("modes", "envelope", "lmi"), progress=False)
+    serial = collect_report(plant, designs, opts)
+    ex = executor_from(None, 2)
+    try:
+        par = collect_report(plant, designs, replace(opts, executor=ex))
+    finally:
+        ex.shutdown()
+
+    def text(rec):  # everything but the maps' timings
+        maps = {k: [(c.lower, c.upper, c.status, c.method, c.worst_value, c.witness) for c in m.cells]
+                for k, m in rec.results.lmi_maps.items()}
+        parts = ([c for c in rec.criteria], rec.sections["modes"].data, rec.sections["envelope"].data, maps)
+        return json.dumps(parts, sort_keys=True, default=str)
+
+    assert [d.name for d in par.designs] == [d.name for d in serial.designs]
+    for a, b in zip(serial.designs, par.designs, strict=True):
+        assert text(a) == text(b), a.name
+        assert a.failures == b.failures and a.results.nominal is not None and b.results.nominal is not None

@@ -20,6 +20,7 @@ from typing import Any
 from ..design.spec import Design, load_design
 from ..errors import InputError
 from ..loop import convention_sign
+from ..parallel import executor_workers
 from ..plant import Plant
 from ..progress import Progress
 from ..units import deg
@@ -82,21 +83,16 @@ def _damper_data(design: Design) -> dict[str, Any]:
     return damper
 
 
-def collect_design(plant: Plant, design: Design, options: ReportOptions,
-                   progress: Progress | None = None) -> DesignRecord:
-    """Run every analysis of one design and gather the results.
+#: Sections that use no shared nominal evaluation, each one task of its own when whole sections
+#: are run in parallel (:func:`collect_report`), largest first: the pool hands tasks out in order.
+STANDALONE_SECTIONS = ("lmi", "limit_cycle", "envelope")
 
-    Parameters
-    ----------
-    plant : Plant
-    design : yawdamper.design.spec.Design
-    options : ReportOptions
-    progress : Progress, optional
 
-    Returns
-    -------
-    DesignRecord
-    """
+def _build_sections(plant: Plant, design: Design, keys: Sequence[str], options: ReportOptions,
+                    progress: Progress | None = None, announce: bool = True
+                    ) -> tuple[dict[str, Built | Section], Nominal | None]:
+    """Build the sections ``keys`` of one design (in this process), and the nominal evaluation
+    if a section used it."""
     progress = progress or Progress(0, enabled=False)
     nominal_: list[Nominal] = []
 
@@ -115,20 +111,38 @@ def collect_design(plant: Plant, design: Design, options: ReportOptions,
         "limit_cycle": lambda: limit_cycle_section(plant, design, options),
         "transients": lambda: transients_section(nominal(), options),
     }
+    out: dict[str, Built | Section] = {}
+    for key in keys:
+        if announce:
+            progress.step(f"{design.name}: {SECTION_TITLES[key].lower()}")
+        out[key] = fns[key]()
+    return out, (nominal_[0] if nominal_ else None)
+
+
+def _section_task(plant: Plant, design: Design, keys: tuple[str, ...], options: ReportOptions
+                  ) -> tuple[dict[str, Built | Section], Any, Any]:
+    """One task of the parallel collection: the sections ``keys`` of one design, serially, and
+    the nominal point and open loop if they were evaluated."""
+    built, nom = _build_sections(plant, design, keys, options, announce=False)
+    return built, (None if nom is None else nom.point), (None if nom is None else nom.open_loop)
+
+
+def _design_record(design: Design, options: ReportOptions, built: dict[str, Built | Section],
+                   nominal: tuple[Any, Any] | None, progress: Progress) -> DesignRecord:
+    """Gather the built sections of one design (in the order of ``options.sections``)."""
     results = DesignResults()
     sections: dict[str, Section] = {}
     for key in options.sections:
-        progress.step(f"{design.name}: {SECTION_TITLES[key].lower()}")
-        built = fns[key]()
-        if isinstance(built, Section):
-            progress.note(f"{built.title}: {built.reason}")
-            sections[key] = built
+        b = built[key]
+        if isinstance(b, Section):
+            progress.note(f"{b.title}: {b.reason}")
+            sections[key] = b
             continue
-        data, objs = built
+        data, objs = b
         results = replace(results, **objs)
         sections[key] = Section(key, SECTION_TITLES[key], "ok", "", jsonable(data))
-    if nominal_:
-        results = replace(results, nominal=nominal_[0].point, open_loop=nominal_[0].open_loop)
+    if nominal is not None:
+        results = replace(results, nominal=nominal[0], open_loop=nominal[1])
     points = grid_description(results.envelope) if results.envelope is not None else ""
     lc = sections.get("limit_cycle")
     lc_points = str(lc.data.get("points", "")) if lc is not None and lc.ok else ""
@@ -140,6 +154,64 @@ def collect_design(plant: Plant, design: Design, options: ReportOptions,
                         results=results)
 
 
+def collect_design(plant: Plant, design: Design, options: ReportOptions,
+                   progress: Progress | None = None) -> DesignRecord:
+    """Run every analysis of one design and gather the results.
+
+    Parameters
+    ----------
+    plant : Plant
+    design : yawdamper.design.spec.Design
+    options : ReportOptions
+    progress : Progress, optional
+
+    Returns
+    -------
+    DesignRecord
+    """
+    progress = progress or Progress(0, enabled=False)
+    built, nom = _build_sections(plant, design, options.sections, options, progress)
+    return _design_record(design, options, built, None if nom is None else (nom.point, nom.open_loop), progress)
+
+
+def _collect_parallel(plant: Plant, designs: Sequence[Design], options: ReportOptions,
+                      progress: Progress) -> tuple[DesignRecord, ...]:
+    """Every design's sections as tasks on ``options.executor``, each computed serially in a worker.
+
+    The standalone sections (:data:`STANDALONE_SECTIONS`: certificate maps, limit cycles,
+    envelope) are one task each, submitted largest first over all designs, and the sections
+    that share the nominal evaluation one task per design, so two workers overlap whole
+    analyses instead of splitting each map's cells (whose first depths have one or two cells
+    only).  Every section is the same function of the same inputs as in :func:`collect_design`
+    (and a map's or sweep's results do not depend on the executor), so the records are the same.
+    """
+    assert options.executor is not None
+    inner = replace(options, executor=None)
+    order = [k for k in STANDALONE_SECTIONS if k in options.sections]
+    rest = tuple(k for k in options.sections if k not in order)
+    futures: dict[tuple[int, tuple[str, ...]], Any] = {}
+    for i, d in enumerate(designs):  # the nominal group first: it feeds no other task, but loci are long
+        if rest:
+            futures[(i, rest)] = options.executor.submit(_section_task, plant, d, rest, inner)
+    for k in order:
+        for i, d in enumerate(designs):
+            futures[(i, (k,))] = options.executor.submit(_section_task, plant, d, (k,), inner)
+    recs = []
+    for i, d in enumerate(designs):
+        built: dict[str, Built | Section] = {}
+        nominal: tuple[Any, Any] | None = None
+        for key in options.sections:
+            progress.step(f"{d.name}: {SECTION_TITLES[key].lower()}")
+            group = rest if key in rest else (key,)
+            if key not in built:
+                b, point, open_loop = futures[(i, group)].result()
+                built.update(b)
+                if point is not None:
+                    nominal = (point, open_loop)
+        recs.append(_design_record(d, options, built, nominal, progress))
+    return tuple(recs)
+
+
 def load_designs(paths: Sequence[str | Path]) -> list[Design]:
     """Load design files with :func:`yawdamper.design.spec.load_design`."""
     return [load_design(p) for p in paths]
@@ -148,6 +220,10 @@ def load_designs(paths: Sequence[str | Path]) -> list[Design]:
 def collect_report(plant: Plant, designs: Sequence[Design], options: ReportOptions | None = None,
                    progress: Progress | None = None) -> ReportRecord:
     """Collect the design records of every design.
+
+    With an executor and at least as many designs as its workers, the sections are its tasks
+    (:func:`_collect_parallel`); otherwise the designs are collected one after the other and
+    the executor splits each sweep and map.  The records are the same either way.
 
     Parameters
     ----------
@@ -169,7 +245,10 @@ def collect_report(plant: Plant, designs: Sequence[Design], options: ReportOptio
     progress.step("plant summary")
     ps = plant_section(plant)
     ps = replace(ps, data=jsonable(ps.data))
-    recs = tuple(collect_design(plant, d, options, progress) for d in designs)
+    if options.executor is not None and len(designs) >= max(2, executor_workers(options.executor)):
+        recs = _collect_parallel(plant, designs, options, progress)
+    else:  # one design (or more workers than designs): the maps and sweeps split their own work
+        recs = tuple(collect_design(plant, d, options, progress) for d in designs)
     created = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
     return ReportRecord(plant=ps, designs=recs, options=options.summary(), versions=versions(),
                         created=created, elapsed=progress.elapsed,

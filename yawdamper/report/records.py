@@ -72,7 +72,9 @@ class ReportOptions:
     t_end : float
         Length of the nonlinear rudder-pulse transient [s].
     executor : concurrent.futures.Executor or None
-        Passed to the envelope sweeps and the LMI maps.
+        With at least as many designs as workers, whole sections are its tasks (each
+        computed serially in a worker: :func:`yawdamper.report.collect.collect_report`);
+        otherwise it is passed to the envelope sweeps and the LMI maps.
     progress : bool
         Progress lines on stderr.
     sections : tuple of str
