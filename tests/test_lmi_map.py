@@ -189,3 +189,17 @@ def test_bad_map_arguments(plant):
         certificate_map(plant, BASELINE, max_depth=-1)
     with pytest.raises(yd.InputError, match="box"):
         ParameterBox(("fill", "bogus"), (0, 0), (1, 1))
+
+
+def test_point_memo_changes_no_cell(plant, monkeypatch):
+    """The map keeps its point evaluations (children share their parent's corners); with the
+    memo off every cell is the same."""
+    from yawdamper.robust import bnb
+
+    box = ParameterBox.fill_dihedral((0.0, 0.3), (-1.0 * DEG, 5.0 * DEG))
+    kept = certificate_map(plant, BASELINE, box, criterion="dutch_roll", max_depth=5)
+    monkeypatch.setattr(bnb, "MAX_SAMPLES_KEPT", 0)
+    fresh = certificate_map(plant, BASELINE, box, criterion="dutch_roll", max_depth=5)
+    assert len(kept.cells) > 4
+    assert [(c.box, c.status, c.method, c.worst_value, c.witness) for c in kept.cells] == \
+        [(c.box, c.status, c.method, c.worst_value, c.witness) for c in fresh.cells]

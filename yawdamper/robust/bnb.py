@@ -319,7 +319,10 @@ class _Context:
     n_samples: int
     solver: bool
     local_search: bool
-    extra: dict = field(default_factory=dict)
+    #: Point evaluations of this map by parameter values (:func:`_evaluate` is a function of the
+    #: point alone): a child cell's witness grid shares its corners with its parent's, and in a
+    #: serial map siblings share their common edge.  Each process of a parallel map has its own.
+    samples: dict = field(default_factory=dict)
 
 
 # -- point evaluations --------------------------------------------------------------------------
@@ -344,17 +347,29 @@ def _dr_margin(A: np.ndarray, states: tuple[str, ...], req: tuple[float, float, 
     return float(m), lam
 
 
+#: Largest number of point evaluations a map keeps (:attr:`_Context.samples`).
+MAX_SAMPLES_KEPT = 200_000
+
+
 def _evaluate(ctx: _Context, box: ParameterBox, z: Sequence[float] | np.ndarray
               ) -> tuple[float, complex | None, tuple]:
     """Criterion value at normalized point ``z``: largest real part, or the Dutch roll margin."""
     th = tuple(float(v) for v in box.point(z))
+    done = ctx.samples.get(th)
+    if done is not None:
+        return done
     A, states = ctx.family.point(box.names, th)
+    out: tuple[float, complex | None, tuple]
     if ctx.criterion == "dutch_roll":
         m, dr = _dr_margin(A, states, ctx.dutch_roll)
-        return m, dr, th
-    ev = np.linalg.eigvals(A)
-    i = int(np.argmax(ev.real))
-    return float(ev[i].real), complex(ev[i]), th
+        out = (m, dr, th)
+    else:
+        ev = np.linalg.eigvals(A)
+        i = int(np.argmax(ev.real))
+        out = (float(ev[i].real), complex(ev[i]), th)
+    if len(ctx.samples) < MAX_SAMPLES_KEPT:
+        ctx.samples[th] = out
+    return out
 
 
 def _violates(ctx: _Context, value: float) -> bool:
