@@ -159,7 +159,7 @@ def test_parallel_collection_gives_the_serial_records(plant):
 
     designs = [load_design(ROOT / "designs" / f) for f in ("retuned-fixed-gain.toml",
                                                            "abzug1996-baseline-published-model.toml")]
-    opts = ReportOptions.make(quick=True, sections=("modes", "envelope", "lmi"), progress=False)
+    opts = ReportOptions.make(quick=True, sections=("modes", "envelope", "lmi", "limit_cycle"), progress=False)
     serial = collect_report(plant, designs, opts)
     ex = executor_from(None, 2)
     try:
@@ -167,11 +167,19 @@ def test_parallel_collection_gives_the_serial_records(plant):
     finally:
         ex.shutdown()
 
-    def text(rec):  # everything but the maps' timings
+    def untimed(v):
+        if isinstance(v, dict):
+            return {k: untimed(x) for k, x in v.items() if k not in ("cpu_s", "elapsed", "elapsed_s")}
+        if isinstance(v, list | tuple):  # a table row "... time [s]", value
+            return [untimed(x) for x in v if not (isinstance(x, list | tuple) and x and "[s]" in str(x[0]))]
+        return v
+
+    def text(rec):  # everything but the timings
         maps = {k: [(c.lower, c.upper, c.status, c.method, c.worst_value, c.witness) for c in m.cells]
                 for k, m in rec.results.lmi_maps.items()}
-        parts = ([c for c in rec.criteria], rec.sections["modes"].data, rec.sections["envelope"].data, maps)
-        return json.dumps(parts, sort_keys=True, default=str)
+        parts = ([c for c in rec.criteria], maps,
+                 *(rec.sections[k].data for k in ("modes", "envelope", "limit_cycle")))
+        return json.dumps(untimed(parts), sort_keys=True, default=str)
 
     assert [d.name for d in par.designs] == [d.name for d in serial.designs]
     for a, b in zip(serial.designs, par.designs, strict=True):

@@ -83,9 +83,12 @@ def _damper_data(design: Design) -> dict[str, Any]:
     return damper
 
 
-#: Sections that use no shared nominal evaluation, each one task of its own when whole sections
-#: are run in parallel (:func:`collect_report`), largest first: the pool hands tasks out in order.
+#: Sections that use no shared nominal evaluation, run as tasks of their own by
+#: :func:`_collect_parallel` in this order (largest first: a pool hands tasks out in order).
 STANDALONE_SECTIONS = ("lmi", "limit_cycle", "envelope")
+#: Standalone sections computed for all designs in one task: they share a table that every
+#: process builds once (the servo describing function of the limit-cycle criterion).
+SHARED_TABLE_SECTIONS = ("limit_cycle",)
 
 
 def _build_sections(plant: Plant, design: Design, keys: Sequence[str], options: ReportOptions,
@@ -119,12 +122,15 @@ def _build_sections(plant: Plant, design: Design, keys: Sequence[str], options: 
     return out, (nominal_[0] if nominal_ else None)
 
 
-def _section_task(plant: Plant, design: Design, keys: tuple[str, ...], options: ReportOptions
-                  ) -> tuple[dict[str, Built | Section], Any, Any]:
-    """One task of the parallel collection: the sections ``keys`` of one design, serially, and
-    the nominal point and open loop if they were evaluated."""
-    built, nom = _build_sections(plant, design, keys, options, announce=False)
-    return built, (None if nom is None else nom.point), (None if nom is None else nom.open_loop)
+def _section_task(plant: Plant, jobs: Sequence[tuple[Design, tuple[str, ...]]], options: ReportOptions
+                  ) -> list[tuple[dict[str, Built | Section], Any, Any]]:
+    """One task of the parallel collection: for each ``(design, keys)``, the sections ``keys``
+    of that design, serially, and the nominal point and open loop if they were evaluated."""
+    out = []
+    for design, keys in jobs:
+        built, nom = _build_sections(plant, design, keys, options, announce=False)
+        out.append((built, (None if nom is None else nom.point), (None if nom is None else nom.open_loop)))
+    return out
 
 
 def _design_record(design: Design, options: ReportOptions, built: dict[str, Built | Section],
@@ -179,8 +185,9 @@ def _collect_parallel(plant: Plant, designs: Sequence[Design], options: ReportOp
     """Every design's sections as tasks on ``options.executor``, each computed serially in a worker.
 
     The standalone sections (:data:`STANDALONE_SECTIONS`: certificate maps, limit cycles,
-    envelope) are one task each, submitted largest first over all designs, and the sections
-    that share the nominal evaluation one task per design, so two workers overlap whole
+    envelope) are one task per design (the limit cycles of all designs one task, which builds
+    the servo table once: :data:`SHARED_TABLE_SECTIONS`), submitted largest first, and the
+    sections that share the nominal evaluation one task per design, so two workers overlap whole
     analyses instead of splitting each map's cells (whose first depths have one or two cells
     only).  Every section is the same function of the same inputs as in :func:`collect_design`
     (and a map's or sweep's results do not depend on the executor), so the records are the same.
@@ -189,22 +196,28 @@ def _collect_parallel(plant: Plant, designs: Sequence[Design], options: ReportOp
     inner = replace(options, executor=None)
     order = [k for k in STANDALONE_SECTIONS if k in options.sections]
     rest = tuple(k for k in options.sections if k not in order)
-    futures: dict[tuple[int, tuple[str, ...]], Any] = {}
-    for i, d in enumerate(designs):  # the nominal group first: it feeds no other task, but loci are long
-        if rest:
-            futures[(i, rest)] = options.executor.submit(_section_task, plant, d, rest, inner)
+    tasks: list[list[tuple[int, tuple[str, ...]]]] = []
     for k in order:
-        for i, d in enumerate(designs):
-            futures[(i, (k,))] = options.executor.submit(_section_task, plant, d, (k,), inner)
+        if k in SHARED_TABLE_SECTIONS:
+            tasks.append([(i, (k,)) for i in range(len(designs))])
+        else:
+            tasks += [[(i, (k,))] for i in range(len(designs))]
+        if k == "lmi" and rest:  # the sections sharing the nominal evaluation, one task per design
+            tasks += [[(i, rest)] for i in range(len(designs))]
+    if rest and "lmi" not in order:
+        tasks += [[(i, rest)] for i in range(len(designs))]
+    futures = [options.executor.submit(_section_task, plant, [(designs[i], keys) for i, keys in t], inner)
+               for t in tasks]
+    where = {job: (n, j) for n, t in enumerate(tasks) for j, job in enumerate(t)}
     recs = []
     for i, d in enumerate(designs):
         built: dict[str, Built | Section] = {}
         nominal: tuple[Any, Any] | None = None
         for key in options.sections:
             progress.step(f"{d.name}: {SECTION_TITLES[key].lower()}")
-            group = rest if key in rest else (key,)
             if key not in built:
-                b, point, open_loop = futures[(i, group)].result()
+                n, j = where[(i, rest if key in rest else (key,))]
+                b, point, open_loop = futures[n].result()[j]
                 built.update(b)
                 if point is not None:
                     nominal = (point, open_loop)
