@@ -186,27 +186,25 @@ def _collect_parallel(plant: Plant, designs: Sequence[Design], options: ReportOp
 
     The standalone sections (:data:`STANDALONE_SECTIONS`: certificate maps, limit cycles,
     envelope) are one task per design (the limit cycles of all designs one task, which builds
-    the servo table once: :data:`SHARED_TABLE_SECTIONS`), submitted largest first, and the
-    sections that share the nominal evaluation one task per design, so two workers overlap whole
-    analyses instead of splitting each map's cells (whose first depths have one or two cells
-    only).  Every section is the same function of the same inputs as in :func:`collect_design`
-    (and a map's or sweep's results do not depend on the executor), so the records are the same.
+    the servo table once: :data:`SHARED_TABLE_SECTIONS`), submitted largest first, so two
+    workers overlap whole analyses instead of splitting each map's cells (whose first depths
+    have one or two cells only).  The light sections that share the nominal evaluation (modes,
+    loci, margins, transients: a second or so per design) are computed here meanwhile (their
+    results hold callables that do not pickle).  Every section is the same function of the same
+    inputs as in :func:`collect_design` (and a map's or sweep's results do not depend on the
+    executor), so the records are the same.
     """
     assert options.executor is not None
     inner = replace(options, executor=None)
     order = [k for k in STANDALONE_SECTIONS if k in options.sections]
     rest = tuple(k for k in options.sections if k not in order)
-    tasks: list[list[tuple[int, tuple[str, ...]]]] = []
+    tasks: list[list[tuple[int, str]]] = []
     for k in order:
         if k in SHARED_TABLE_SECTIONS:
-            tasks.append([(i, (k,)) for i in range(len(designs))])
+            tasks.append([(i, k) for i in range(len(designs))])
         else:
-            tasks += [[(i, (k,))] for i in range(len(designs))]
-        if k == "lmi" and rest:  # the sections sharing the nominal evaluation, one task per design
-            tasks += [[(i, rest)] for i in range(len(designs))]
-    if rest and "lmi" not in order:
-        tasks += [[(i, rest)] for i in range(len(designs))]
-    futures = [options.executor.submit(_section_task, plant, [(designs[i], keys) for i, keys in t], inner)
+            tasks += [[(i, k)] for i in range(len(designs))]
+    futures = [options.executor.submit(_section_task, plant, [(designs[i], (k,)) for i, k in t], inner)
                for t in tasks]
     where = {job: (n, j) for n, t in enumerate(tasks) for j, job in enumerate(t)}
     recs = []
@@ -215,11 +213,18 @@ def _collect_parallel(plant: Plant, designs: Sequence[Design], options: ReportOp
         nominal: tuple[Any, Any] | None = None
         for key in options.sections:
             progress.step(f"{d.name}: {SECTION_TITLES[key].lower()}")
-            if key not in built:
-                n, j = where[(i, rest if key in rest else (key,))]
+            if key in built:
+                continue
+            if key in rest:  # here, while the workers compute (light: modes, loci, margins, transients)
+                b, nom = _build_sections(plant, d, rest, inner, announce=False)
+                built.update(b)
+                if nom is not None:
+                    nominal = (nom.point, nom.open_loop)
+            else:
+                n, j = where[(i, key)]
                 b, point, open_loop = futures[n].result()[j]
                 built.update(b)
-                if point is not None:
+                if point is not None and nominal is None:
                     nominal = (point, open_loop)
         recs.append(_design_record(d, options, built, nominal, progress))
     return tuple(recs)
