@@ -335,6 +335,11 @@ class DaskExecutor(Executor):
             self.client.close()
 
 
+#: Thread-count variables of the BLAS libraries, "1" for the workers of a local pool
+#: (:func:`executor_from`); this process's own BLAS, already loaded, keeps its threads.
+WORKER_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def executor_from(scheduler: str | None, jobs: int = 1, *, initializer: Callable[..., None] | None = None,
                   initargs: tuple = ()) -> Executor | None:
     """The executor for the command-line options ``--scheduler ADDR`` and ``--jobs N``.
@@ -347,7 +352,11 @@ def executor_from(scheduler: str | None, jobs: int = 1, *, initializer: Callable
     jobs : int
         Worker processes of a local pool (spawn context: a child forked after this
         process has run the LMI solvers can hang on their inherited thread state).
-        1 means serial.
+        1 means serial.  The workers' BLAS runs one thread (:data:`WORKER_THREAD_ENV`,
+        set in this process's environment for the processes it starts from here on, unless
+        already set): ``jobs`` workers with a BLAS thread per core each oversubscribe the
+        cores, and OpenBLAS's waiting threads burn CPU (the quick gate of the four shipped
+        designs with ``--jobs 2``: 42 s CPU and 23 s wall, 32 s and 18 s with one thread).
     initializer, initargs : optional
         Run in every worker process of a local pool at its start (e.g. to end it with its
         parent: ``design-report``).
@@ -371,6 +380,8 @@ def executor_from(scheduler: str | None, jobs: int = 1, *, initializer: Callable
                              value=scheduler)
         return DaskExecutor(scheduler)
     if jobs > 1:
+        for key in WORKER_THREAD_ENV:
+            os.environ.setdefault(key, "1")
         return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
                                    initializer=initializer, initargs=initargs)
     return None
