@@ -352,6 +352,14 @@ def decay_refutation(enc: MatrixEnclosure, sigma: float, *, iterations: int = RE
     eigenvectors ``y, x``, and ``d Re lambda / d M_ij = Re(conj(y_i) x_j / y^H x)``; the
     next member takes the vertex and the sign pattern of ``D = +-R`` that increase it.
 
+    Parameters
+    ----------
+    enc : MatrixEnclosure
+    sigma : float
+        Decay bound [1/s] (the search stops at the first member beyond it).
+    iterations : int
+        Ascent steps from each vertex.
+
     Returns
     -------
     float
