@@ -20,6 +20,7 @@ from typing import Any
 from ..design.spec import Design, load_design
 from ..errors import InputError
 from ..loop import convention_sign
+from ..parallel import executor_workers
 from ..plant import Plant
 from ..progress import Progress
 from ..units import deg
@@ -82,21 +83,19 @@ def _damper_data(design: Design) -> dict[str, Any]:
     return damper
 
 
-def collect_design(plant: Plant, design: Design, options: ReportOptions,
-                   progress: Progress | None = None) -> DesignRecord:
-    """Run every analysis of one design and gather the results.
+#: Sections that use no shared nominal evaluation, run as tasks of their own by
+#: :func:`_collect_parallel` in this order (largest first: a pool hands tasks out in order).
+STANDALONE_SECTIONS = ("lmi", "limit_cycle", "envelope")
+#: Standalone sections computed for all designs in one task: they share a table that every
+#: process builds once (the servo describing function of the limit-cycle criterion).
+SHARED_TABLE_SECTIONS = ("limit_cycle",)
 
-    Parameters
-    ----------
-    plant : Plant
-    design : yawdamper.design.spec.Design
-    options : ReportOptions
-    progress : Progress, optional
 
-    Returns
-    -------
-    DesignRecord
-    """
+def _build_sections(plant: Plant, design: Design, keys: Sequence[str], options: ReportOptions,
+                    progress: Progress | None = None, announce: bool = True
+                    ) -> tuple[dict[str, Built | Section], Nominal | None]:
+    """Build the sections ``keys`` of one design (in this process), and the nominal evaluation
+    if a section used it."""
     progress = progress or Progress(0, enabled=False)
     nominal_: list[Nominal] = []
 
@@ -115,20 +114,41 @@ def collect_design(plant: Plant, design: Design, options: ReportOptions,
         "limit_cycle": lambda: limit_cycle_section(plant, design, options),
         "transients": lambda: transients_section(nominal(), options),
     }
+    out: dict[str, Built | Section] = {}
+    for key in keys:
+        if announce:
+            progress.step(f"{design.name}: {SECTION_TITLES[key].lower()}")
+        out[key] = fns[key]()
+    return out, (nominal_[0] if nominal_ else None)
+
+
+def _section_task(plant: Plant, jobs: Sequence[tuple[Design, tuple[str, ...]]], options: ReportOptions
+                  ) -> list[tuple[dict[str, Built | Section], Any, Any]]:
+    """One task of the parallel collection: for each ``(design, keys)``, the sections ``keys``
+    of that design, serially, and the nominal point and open loop if they were evaluated."""
+    out = []
+    for design, keys in jobs:
+        built, nom = _build_sections(plant, design, keys, options, announce=False)
+        out.append((built, (None if nom is None else nom.point), (None if nom is None else nom.open_loop)))
+    return out
+
+
+def _design_record(design: Design, options: ReportOptions, built: dict[str, Built | Section],
+                   nominal: tuple[Any, Any] | None, progress: Progress) -> DesignRecord:
+    """Gather the built sections of one design (in the order of ``options.sections``)."""
     results = DesignResults()
     sections: dict[str, Section] = {}
     for key in options.sections:
-        progress.step(f"{design.name}: {SECTION_TITLES[key].lower()}")
-        built = fns[key]()
-        if isinstance(built, Section):
-            progress.note(f"{built.title}: {built.reason}")
-            sections[key] = built
+        b = built[key]
+        if isinstance(b, Section):
+            progress.note(f"{b.title}: {b.reason}")
+            sections[key] = b
             continue
-        data, objs = built
+        data, objs = b
         results = replace(results, **objs)
         sections[key] = Section(key, SECTION_TITLES[key], "ok", "", jsonable(data))
-    if nominal_:
-        results = replace(results, nominal=nominal_[0].point, open_loop=nominal_[0].open_loop)
+    if nominal is not None:
+        results = replace(results, nominal=nominal[0], open_loop=nominal[1])
     points = grid_description(results.envelope) if results.envelope is not None else ""
     lc = sections.get("limit_cycle")
     lc_points = str(lc.data.get("points", "")) if lc is not None and lc.ok else ""
@@ -140,6 +160,76 @@ def collect_design(plant: Plant, design: Design, options: ReportOptions,
                         results=results)
 
 
+def collect_design(plant: Plant, design: Design, options: ReportOptions,
+                   progress: Progress | None = None) -> DesignRecord:
+    """Run every analysis of one design and gather the results.
+
+    Parameters
+    ----------
+    plant : Plant
+    design : yawdamper.design.spec.Design
+    options : ReportOptions
+    progress : Progress, optional
+
+    Returns
+    -------
+    DesignRecord
+    """
+    progress = progress or Progress(0, enabled=False)
+    built, nom = _build_sections(plant, design, options.sections, options, progress)
+    return _design_record(design, options, built, None if nom is None else (nom.point, nom.open_loop), progress)
+
+
+def _collect_parallel(plant: Plant, designs: Sequence[Design], options: ReportOptions,
+                      progress: Progress) -> tuple[DesignRecord, ...]:
+    """Every design's sections as tasks on ``options.executor``, each computed serially in a worker.
+
+    The standalone sections (:data:`STANDALONE_SECTIONS`: certificate maps, limit cycles,
+    envelope) are one task per design (the limit cycles of all designs one task, which builds
+    the servo table once: :data:`SHARED_TABLE_SECTIONS`), submitted largest first, so two
+    workers overlap whole analyses instead of splitting each map's cells (whose first depths
+    have one or two cells only).  The light sections that share the nominal evaluation (modes,
+    loci, margins, transients: a second or so per design) are computed here meanwhile (their
+    results hold callables that do not pickle).  Every section is the same function of the same
+    inputs as in :func:`collect_design` (and a map's or sweep's results do not depend on the
+    executor), so the records are the same.
+    """
+    assert options.executor is not None
+    inner = replace(options, executor=None)
+    order = [k for k in STANDALONE_SECTIONS if k in options.sections]
+    rest = tuple(k for k in options.sections if k not in order)
+    tasks: list[list[tuple[int, str]]] = []
+    for k in order:
+        if k in SHARED_TABLE_SECTIONS:
+            tasks.append([(i, k) for i in range(len(designs))])
+        else:
+            tasks += [[(i, k)] for i in range(len(designs))]
+    futures = [options.executor.submit(_section_task, plant, [(designs[i], (k,)) for i, k in t], inner)
+               for t in tasks]
+    where = {job: (n, j) for n, t in enumerate(tasks) for j, job in enumerate(t)}
+    recs = []
+    for i, d in enumerate(designs):
+        built: dict[str, Built | Section] = {}
+        nominal: tuple[Any, Any] | None = None
+        for key in options.sections:
+            progress.step(f"{d.name}: {SECTION_TITLES[key].lower()}")
+            if key in built:
+                continue
+            if key in rest:  # here, while the workers compute (light: modes, loci, margins, transients)
+                b, nom = _build_sections(plant, d, rest, inner, announce=False)
+                built.update(b)
+                if nom is not None:
+                    nominal = (nom.point, nom.open_loop)
+            else:
+                n, j = where[(i, key)]
+                b, point, open_loop = futures[n].result()[j]
+                built.update(b)
+                if point is not None and nominal is None:
+                    nominal = (point, open_loop)
+        recs.append(_design_record(d, options, built, nominal, progress))
+    return tuple(recs)
+
+
 def load_designs(paths: Sequence[str | Path]) -> list[Design]:
     """Load design files with :func:`yawdamper.design.spec.load_design`."""
     return [load_design(p) for p in paths]
@@ -148,6 +238,10 @@ def load_designs(paths: Sequence[str | Path]) -> list[Design]:
 def collect_report(plant: Plant, designs: Sequence[Design], options: ReportOptions | None = None,
                    progress: Progress | None = None) -> ReportRecord:
     """Collect the design records of every design.
+
+    With an executor and at least as many designs as its workers, the sections are its tasks
+    (:func:`_collect_parallel`); otherwise the designs are collected one after the other and
+    the executor splits each sweep and map.  The records are the same either way.
 
     Parameters
     ----------
@@ -169,7 +263,10 @@ def collect_report(plant: Plant, designs: Sequence[Design], options: ReportOptio
     progress.step("plant summary")
     ps = plant_section(plant)
     ps = replace(ps, data=jsonable(ps.data))
-    recs = tuple(collect_design(plant, d, options, progress) for d in designs)
+    if options.executor is not None and len(designs) >= max(2, executor_workers(options.executor)):
+        recs = _collect_parallel(plant, designs, options, progress)
+    else:  # one design (or more workers than designs): the maps and sweeps split their own work
+        recs = tuple(collect_design(plant, d, options, progress) for d in designs)
     created = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
     return ReportRecord(plant=ps, designs=recs, options=options.summary(), versions=versions(),
                         created=created, elapsed=progress.elapsed,
