@@ -466,17 +466,28 @@ def _closed_loop(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: float, k: float
 def _stable(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: float, k: float = 1.0, tol: float = 1e-9
             ) -> tuple[bool, np.ndarray, int]:
     ev = np.linalg.eigvals(_closed_loop(A, B, C, D, k))
-    scale = np.maximum(1.0, np.abs(ev))
+    unstable, neutral = _unstable_roots(ev, A, B, C, tol)
+    return not unstable, ev, neutral
+
+
+def _unstable_roots(ev: np.ndarray, A: np.ndarray, B: np.ndarray, C: np.ndarray, tol: float = 1e-9
+                    ) -> tuple[list[complex], int]:
+    """Closed-loop eigenvalues ``ev`` that count against stability, and the neutral hidden modes.
+
+    A root counts unless ``Re < -tol max(1, |lambda|)``, or it lies on the imaginary axis (within
+    that tolerance) and the loop can neither move nor see it (:func:`_hidden`: the heading).
+    """
+    unstable: list[complex] = []
     neutral = 0
-    ok = True
-    for lam, s in zip(ev, scale, strict=True):
+    for lam in ev:
+        s = max(1.0, abs(lam))
         if lam.real < -tol * s:
             continue
         if abs(lam.real) <= tol * s and _hidden(lam, A, B, C):
             neutral += 1
             continue
-        ok = False
-    return ok, ev, neutral
+        unstable.append(complex(lam))
+    return unstable, neutral
 
 
 def _dc_value(L: ct.StateSpace) -> complex | None:
@@ -534,8 +545,10 @@ def loop_margins(L: ct.StateSpace, omega: Sequence[float] | np.ndarray | None = 
         return complex(np.asarray(L(1j * w)).reshape(-1)[0])
 
     # 1. stability
-    stable, cl_poles, neutral = _stable(A, B, C, D)
-    accepted = () if stable or accepted_divergence <= 0 else _accepted(A, B, C, D, cl_poles, accepted_divergence)
+    cl_poles = np.linalg.eigvals(_closed_loop(A, B, C, D, 1.0))
+    unstable, neutral = _unstable_roots(cl_poles, A, B, C)
+    stable = not unstable
+    accepted = _accepted(unstable, accepted_divergence)
     ol = np.linalg.eigvals(A)
     s = np.maximum(1.0, np.abs(ol))
     n_unst = int(np.sum(ol.real > 1e-9 * s))
@@ -586,22 +599,16 @@ def loop_margins(L: ct.StateSpace, omega: Sequence[float] | np.ndarray | None = 
                        L.name or "", verified, accepted, (A, B, C, np.array([[D]])))
 
 
-def _accepted(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: float, ev: np.ndarray, limit: float,
-              tol: float = 1e-9) -> tuple[float, ...]:
-    """The accepted slow divergence of an unstable closed loop: ``(Re,)`` or ``()``.
+def _accepted(unstable: Sequence[complex], limit: float, tol: float = 1e-9) -> tuple[float, ...]:
+    """The accepted slow divergence of a closed loop: ``(Re,)`` or ``()``.
 
-    Accepted when the closed-loop roots with ``Re >= 0`` (neutral hidden modes excepted, as in
-    :func:`_stable`) are exactly one real root with ``0 < Re <= limit``.
+    Accepted when the roots that count against stability (``unstable``, :func:`_unstable_roots`)
+    are exactly one real root with ``0 < Re <= limit``.
     """
-    unstable = []
-    for lam in ev:
-        s = max(1.0, abs(lam))
-        if lam.real < -tol * s or (abs(lam.real) <= tol * s and _hidden(lam, A, B, C)):
-            continue
-        unstable.append(lam)
-    if len(unstable) == 1 and abs(unstable[0].imag) <= tol * max(1.0, abs(unstable[0])) \
-            and 0.0 < unstable[0].real <= limit:
-        return (float(unstable[0].real),)
+    if len(unstable) == 1:
+        lam = unstable[0]
+        if abs(lam.imag) <= tol * max(1.0, abs(lam)) and 0.0 < lam.real <= limit:
+            return (float(lam.real),)
     return ()
 
 
