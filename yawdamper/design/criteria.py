@@ -21,7 +21,7 @@ oscillation) gets Level 4 and fails, with a note that says why.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -429,6 +429,19 @@ def _check_class(cls: str, category: str, required_level: int) -> None:
         raise InputError("required level must be 1, 2 or 3", key="level", value=required_level)
 
 
+def check_levels(levels: Iterable[tuple[str, int]]) -> None:
+    """Refuse a per-criterion level that is not 1, 2 or 3, or of a criterion not in :data:`LEVEL_OVERRIDABLE`."""
+    for k, v in levels:
+        if k not in LEVEL_OVERRIDABLE or isinstance(v, bool) or v not in (1, 2, 3):
+            raise InputError(f"a per-criterion level is 1, 2 or 3 for one of {list(LEVEL_OVERRIDABLE)}",
+                             key=f"levels.{k}", value=v)
+
+
+def _margins_defined(margins: Any) -> bool:
+    """:attr:`yawdamper.design.margins.LoopMargins.margins_defined` (``closed_loop_stable`` of an older record)."""
+    return bool(getattr(margins, "margins_defined", getattr(margins, "closed_loop_stable", True)))
+
+
 def closed_loop_stable(modes: ModeTable, accept_t2: float | None = None) -> tuple[bool, float, str]:
     """Whether every mode decays, the neutral heading root excepted.
 
@@ -526,10 +539,7 @@ def hq_levels(modes: ModeTable, cls: str = "III", category: str = "C", *, requir
     _check_class(cls, category, required_level)
     cd = criteria or load_criteria()
     levels = dict(levels or {})
-    for k, v in levels.items():
-        if k not in LEVEL_OVERRIDABLE or v not in (1, 2, 3):
-            raise InputError(f"a per-criterion level is 1, 2 or 3 for one of {list(LEVEL_OVERRIDABLE)}",
-                             key=f"levels.{k}", value=v)
+    check_levels(levels.items())
     notes: list[str] = []
     res: list[CriterionResult] = []
     t2_req = float(cd.spiral_t2_min[(category, cls)][required_level - 1])
@@ -631,7 +641,7 @@ def margin_results(margins: Any, requirement: MarginRequirement, required_level:
     mid = next((b for b in cd.margin_bands if b.name == "mid"), None)
     v0 = mid.v0 if mid else (6.0, 45.0)
     vl = mid.vl if mid else (4.5, 30.0)
-    stable = bool(getattr(margins, "closed_loop_stable", True))
+    stable = _margins_defined(margins)
     gm = min(_finite_or_inf(getattr(margins, "gm_increase_db", None)),
              _finite_or_inf(getattr(margins, "gm_reduction_db", None)))
     pm = getattr(margins, "pm_deg", None)
@@ -648,9 +658,9 @@ def margin_results(margins: Any, requirement: MarginRequirement, required_level:
             dgm = math.inf if a >= 2 else 20 * math.log10((1 + a / 2) / (1 - a / 2))
     note = "" if stable else "closed loop unstable: margins are not defined"
     acc = tuple(getattr(margins, "accepted_roots", ()))
-    if not stable and acc:  # LoopMargins.margins_defined: the accepted slow divergence
-        stable, note = True, (f"with the accepted slow divergence (Re {acc[0]:+.4g} 1/s): the margins against a "
-                              "further root crossing the imaginary axis")
+    if acc:  # the closed loop keeps its accepted slow divergence
+        note = (f"with the accepted slow divergence (Re {acc[0]:+.4g} 1/s): the margins against a "
+                "further root crossing the imaginary axis")
     if not stable:
         gm, pm, dgm = -math.inf, -math.inf, -math.inf
 
@@ -688,7 +698,7 @@ def clearance_results(margins: Any, requirement: MarginRequirement, required_lev
     excepted: :attr:`yawdamper.design.margins.LoopMargins.margins_defined`).
     """
     out: list[CriterionResult] = []
-    stable = bool(getattr(margins, "margins_defined", getattr(margins, "closed_loop_stable", True)))
+    stable = _margins_defined(margins)
     unstable = "closed loop unstable: margins are not defined"
     if requirement.delay_margin_s is not None:
         data = load_clearance()

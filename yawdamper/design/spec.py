@@ -68,9 +68,9 @@ from .criteria import (
     CLASSES,
     CLEARANCE_CRITERIA,
     CRITERIA,
-    LEVEL_OVERRIDABLE,
     LIMIT_CYCLE_CRITERIA,
     MarginRequirement,
+    check_levels,
 )
 from .envelope import DEFAULT_TANKS, Envelope
 from .uncertainty import UncertaintySet, uncertainty_from_dict
@@ -214,10 +214,7 @@ class CriteriaSpec:
         if self.spiral_divergence not in ("reject", "accept"):
             raise InputError("spiral_divergence must be 'reject' or 'accept'", key="spiral_divergence",
                              value=self.spiral_divergence)
-        for k, v in self.levels:
-            if k not in LEVEL_OVERRIDABLE or isinstance(v, bool) or v not in (1, 2, 3):
-                raise InputError(f"a per-criterion level is 1, 2 or 3 for one of {list(LEVEL_OVERRIDABLE)}",
-                                 key=f"levels.{k}", value=v)
+        check_levels(self.levels)
         if self.aircraft_class not in CLASSES:
             raise InputError(f"class must be one of {list(CLASSES)}", key="class", value=self.aircraft_class)
         if self.category not in CATEGORIES:
