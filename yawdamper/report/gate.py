@@ -267,10 +267,9 @@ def criteria_outcomes(design: Design, results: DesignResults, points: str = "",
         have |= _condition_outcomes(results, have, design.criteria.spiral_divergence)
     else:
         for name in {*CERTIFIED_BY, *have}:
-            dec = deciding_map(name, results.lmi_maps, design.criteria.spiral_divergence)
-            if dec is not None:
-                have[name] = _refute_oscillatory(certificate_outcome(name, dec[0], dec[1], have.get(name)),
-                                                 dec[1], results.lmi_maps)
+            decided = _map_outcome(name, results.lmi_maps, have.get(name), design.criteria.spiral_divergence)
+            if decided is not None:
+                have[name] = decided[0]
     required = tuple(n for n in CRITERIA if n in design.criteria.names)
     out = []
     for name in required:
@@ -280,6 +279,19 @@ def criteria_outcomes(design: Design, results: DesignResults, points: str = "",
     out += [CriterionOutcome(**{**c.__dict__, "required": False}) for n, c in have.items() if n not in required]
     order = {n: i for i, n in enumerate(CRITERIA)}
     return tuple(sorted(out, key=lambda c: (not c.required, order.get(c.name, len(order)))))
+
+
+def _map_outcome(name: str, maps: Mapping[str, CertificateMap], grid: CriterionOutcome | None,
+                 spiral_divergence: str) -> tuple[CriterionOutcome, tuple[CertificateMap, str]] | None:
+    """Criterion ``name`` decided by the maps of one condition, with the map and implication used.
+
+    :func:`~yawdamper.robust.criteria.deciding_map`, then :func:`certificate_outcome` with the
+    grid's counterexamples, then :func:`_refute_oscillatory`; None when no map decides it.
+    """
+    dec = deciding_map(name, maps, spiral_divergence)
+    if dec is None:
+        return None
+    return _refute_oscillatory(certificate_outcome(name, dec[0], dec[1], grid), dec[1], maps), dec
 
 
 def _refute_oscillatory(out: CriterionOutcome, implied: str, maps: Mapping[str, CertificateMap]) -> CriterionOutcome:
@@ -323,11 +335,9 @@ def _condition_outcomes(results: DesignResults, grid: Mapping[str, CriterionOutc
     for name in CERTIFIED_BY:
         per = []
         for cond, maps in per_maps.items():
-            dec = deciding_map(name, maps, spiral_divergence)
-            if dec is not None:
-                per.append((cond, _refute_oscillatory(certificate_outcome(name, dec[0], dec[1],
-                                                                          per_grid.get(cond, {}).get(name)),
-                                                      dec[1], maps), dec))
+            decided = _map_outcome(name, maps, per_grid.get(cond, {}).get(name), spiral_divergence)
+            if decided is not None:
+                per.append((cond, *decided))
         if not per:
             continue
         failing = [p for p in per if p[1].status != "pass"]
