@@ -424,6 +424,11 @@ def _crossings(H: np.ndarray, cond_r: float = 1.0) -> tuple[np.ndarray, np.ndarr
     """
     import scipy.linalg as sla
 
+    if not np.all(np.isfinite(H)):
+        return None
+    # a diagonal similarity by powers of two (exact; LAPACK's gebal, as geevx balances): the
+    # eigenvalues are those of H, and an entrywise-relative rounding of H stays entrywise relative
+    H = sla.matrix_balance(H, permute=False)[0]
     ev, vl, vr = sla.eig(H, left=True, right=True)
     if not np.all(np.isfinite(ev)):
         return None
@@ -597,6 +602,35 @@ def _certified(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, w0: fl
     return None
 
 
+def _unit_scaled(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, eps: float
+                 ) -> tuple[LFTData, np.ndarray, np.ndarray, float]:
+    """The Hamiltonian's data with diagonal scalings brought near ``D = I`` by an exact congruence.
+
+    Without feedthrough the Hamiltonian's ``R = -beta^2 D + eps I`` has the condition number of
+    ``D`` (up to ``1e7`` for :class:`~.dgsolve.DiagonalDG`), which sent the enclosure LFTs of
+    :mod:`.envelope_mu` to the mpmath Hamiltonian (three quarters of a cell's time).  For diagonal
+    ``D, G`` and ``T = 2^round(log2 sqrt(D))`` (powers of two, constant on a full block since ``D``
+    is: it commutes with ``Delta``), ``M' = T M T^-1`` (``B' = B T^-1``, ``C' = T C``, exact) with
+    ``D' = T^-1 D T^-1``, ``G' = T^-1 G T^-1`` gives ``Phi(M, D, G) = T Phi(M', D', G') T``, a
+    congruence: ``Phi' < -eps' I`` on an interval proves ``Phi < 0`` there (Fan, Tits & Doyle 1991
+    scalings are defined up to this congruence).  ``eps' = -max eig Phi'(w0) / 2``; other data are
+    returned unchanged.
+    """
+    off = Dm - np.diag(np.diag(Dm))
+    goff = Gm - np.diag(np.diag(Gm))
+    d = np.real(np.diag(Dm))
+    if np.any(sys.D != 0) or np.any(off != 0) or np.any(goff != 0) or np.any(d <= 0) or np.any(np.diag(Dm).imag != 0):
+        return sys, Dm, Gm, eps
+    T = np.exp2(np.round(0.5 * np.log2(d)))
+    T = tie_full(T, sys.full)
+    if np.all(T == 1.0):
+        return sys, Dm, Gm, eps
+    s2 = LFTData(sys.A, sys.B / T[None, :], T[:, None] * sys.C, sys.D, sys.blocks, sys.names, sys.full)
+    D2 = Dm / (T[:, None] * T[None, :])
+    G2 = Gm / (T[:, None] * T[None, :])
+    return s2, D2, G2, eps / float(np.max(T) ** 2)
+
+
 def _interval_at(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[int, ...], ...],
                  certify: bool = False) -> tuple[MuInterval | None, str]:
     """The interval of the D-G scaling computed at ``w0`` (None and the reason when there is none).
@@ -633,10 +667,11 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
     if lam >= -gamma:
         return None, f"no D-G scaling at w = {w0:.6g} rad/s (max eig {lam:.3g}, rounding margin {gamma:.2g})"
     eps = -0.5 * lam
-    H, cond_r = _hamiltonian_cond(sys, Dm, Gm, beta, eps)
+    hsys, hD, hG, heps = (sys, Dm, Gm, eps) if certify else _unit_scaled(sys, Dm, Gm, beta, eps)
+    H, cond_r = _hamiltonian_cond(hsys, hD, hG, beta, heps)
     cr = _crossings(H, cond_r) if H is not None else None
     if cr is None:  # ill-conditioned eigenvalues or R: the Hamiltonian built and solved in mpmath
-        cr = _crossings_mp(sys.A, sys.B, sys.C, sys.D, Dm, Gm, beta, eps)
+        cr = _crossings_mp(hsys.A, hsys.B, hsys.C, hsys.D, hD, hG, beta, heps)
     if cr is None:
         return None, f"Hamiltonian eigenvalues not resolved at w0 = {w0:.6g} rad/s (error bounds too large)"
     c, r = cr
