@@ -11,6 +11,11 @@ import pytest
 matplotlib.use("Agg")
 
 import yawdamper as yd  # noqa: E402
+from yawdamper.threads import limit_process  # noqa: E402
+
+# one BLAS thread per test process, as the command line runs (yawdamper.threads): two xdist
+# workers on two cores with two OpenBLAS threads each made small-matrix loops up to 30x slower
+limit_process()
 from yawdamper.units import ft  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

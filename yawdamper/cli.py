@@ -316,7 +316,9 @@ def _silence_stdout() -> None:
 def console() -> None:
     """The console script: :func:`main`, ended by :func:`yawdamper.outputs.exit_command`."""
     from .outputs import exit_command
+    from .threads import limit_process
 
+    limit_process()  # small matrices throughout: one BLAS thread (yawdamper.threads)
     exit_command(main())
 
 

@@ -69,6 +69,7 @@ from ..modes import mode_table
 from ..plant import Plant
 from ..plotresult import PlotResult, plot_with
 from ..progress import Progress
+from ..threads import one_blas_thread
 from .boundaries import FixityBoundary, fixity_boundaries
 from .box import ParameterBox
 from .enclosure import MatrixEnclosure, enclose
@@ -603,6 +604,7 @@ def _design_name(design: DesignLike) -> str:
     return f"{name} at {cond}" if cond else name
 
 
+@one_blas_thread
 def certificate_map(plant: Plant, design: DesignLike, box: ParameterBox | None = None, *,
                     criterion: Criterion = "spiral_decay", t2_min: float | None = None,
                     dutch_roll: tuple[float, float, float] | None = None,
@@ -704,6 +706,7 @@ def certificate_map(plant: Plant, design: DesignLike, box: ParameterBox | None =
                       design_name=_design_name(design), started=t0, progress=progress)
 
 
+@one_blas_thread
 def map_family(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *, criterion: Criterion = "spiral_decay",
                sigma: float = 0.0, t2_min: float = math.inf,
                dutch_roll: tuple[float, float, float] = DUTCH_ROLL_LEVEL1_CLASS_III_C, max_depth: int = 12,

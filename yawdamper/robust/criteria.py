@@ -47,6 +47,7 @@ from ..design.schema import Design, design_requirements
 from ..design.schema.conditions import CONDITION_SEP
 from ..plant import Plant
 from ..progress import Progress
+from ..threads import one_blas_thread
 from .bnb import CellResult, CertificateMap, Criterion, certificate_map
 
 __all__ = ["ACCEPTED_DIVERGENCE", "CERTIFIED_BY", "DUTCH_ROLL_CRITERIA", "MapPlan", "plan_maps", "certify_design",
@@ -118,6 +119,7 @@ def plan_maps(design: Design, names: Sequence[str] | None = None) -> MapPlan:
                    t2_min=t2 if math.isfinite(t2) else math.inf, dutch_roll=dr, dutch_roll_names=dr_names)
 
 
+@one_blas_thread
 def certify_design(plant: Plant, design: Design, plan: MapPlan | None = None, *, max_depth: int = 14,
                    executor: Executor | None = None, progress: Progress | None = None
                    ) -> dict[str, CertificateMap]:

@@ -34,6 +34,7 @@ from ..errors import InputError
 from ..hardware import series as hw_series
 from ..loop import YawDamper
 from ..plant import Plant
+from ..threads import one_blas_thread
 from .family import ClosedLoopFamily
 from .margin import declared_ranges
 from .robstab import StabilityMargin, robstab
@@ -182,6 +183,7 @@ class EnvelopeMargin:
                 f"each point), {up}; worst at {where}; {self.elapsed:.1f} s")
 
 
+@one_blas_thread
 def envelope_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
                     grid: tuple[int, int] = (5, 4), time_limit: float = 120.0, k_max: float = 4.0,
                     tol: float = 0.01) -> EnvelopeMargin:
@@ -260,6 +262,7 @@ class RobustMarginCriterion:
         return self.status == "pass"
 
 
+@one_blas_thread
 def robust_margin_criterion(plant: Plant, design: Design, *, time_limit: float = 120.0, k_max: float = 1.5,
                             tol: float = 0.1, max_depth: int = 10) -> RobustMarginCriterion:
     """Decide ``robust_margin`` by the proof over the whole envelope (:mod:`.envelope_mu`).

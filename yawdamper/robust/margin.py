@@ -43,6 +43,7 @@ from ..design.schema import Design
 from ..errors import InputError
 from ..plant import Plant
 from ..progress import Progress
+from ..threads import one_blas_thread
 from .bnb import CertificateMap, Criterion, certificate_map, map_family
 from .box import PARAMETERS, POSITIVE_PARAMETERS, ParameterBox
 from .family import CustomFamily
@@ -270,6 +271,7 @@ def declared_ranges(design: Design, names: Sequence[str] | None = None) -> dict[
     return out
 
 
+@one_blas_thread
 def robust_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
                   criterion: Criterion = "stability", k_max: float = 4.0, tol: float = 0.05, max_depth: int = 10,
                   executor: Executor | None = None, progress: Progress | None = None) -> RobustMargin:
@@ -309,6 +311,7 @@ def robust_margin(plant: Plant, design: Design, names: Sequence[str] | None = No
     return _search(run, ranges, criterion, k_max, tol, progress)
 
 
+@one_blas_thread
 def family_margin(family: CustomFamily, base: ParameterBox | None, ranges: Mapping[str, tuple[float, float, float]], *,
                   criterion: Criterion = "stability", sigma: float = 0.0, k_max: float = 4.0, tol: float = 0.05,
                   max_depth: int = 10, progress: Progress | None = None) -> RobustMargin:

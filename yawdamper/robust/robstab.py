@@ -52,6 +52,7 @@ from scipy.optimize import minimize
 from scipy.stats import qmc
 
 from ..errors import InputError
+from ..threads import one_blas_thread
 from .kyp import hurwitz_certificate
 from .realmu import LFTData, MuSweep, mu_upper, prove_mu_below, structure
 from .uncertain import USS, UMat, UReal, block, is_dynamic
@@ -701,6 +702,7 @@ def _dyn_sensitivity(sys: LFTData, dw: _DynWitness, lo1: np.ndarray, hi1: np.nda
     return out
 
 
+@one_blas_thread
 def robstab(model: USS | UMat, *, k_max: float = 10.0, tol: float = 0.002, max_boxes: int = 64,
             time_limit: float = 60.0, shift: float = 0.0, sensitivity: bool = True,
             certify: bool = False) -> StabilityMargin:
@@ -850,6 +852,7 @@ def robstab(model: USS | UMat, *, k_max: float = 10.0, tol: float = 0.002, max_b
                            tuple(notes), dynamic=dyn, lti_witness=ltiw)
 
 
+@one_blas_thread
 def worst_decay(model: USS | UMat, *, k: float = 1.0, rtol: float = 1e-3, time_limit: float = 60.0
                 ) -> tuple[float, float, Mapping[str, float]]:
     """The worst-case decay over the box at factor ``k``: ``(proved, witnessed, witness)``.
@@ -985,6 +988,7 @@ def _tracked(sys: LFTData, d: np.ndarray, lam0: complex, steps: int = 8) -> comp
     return lam
 
 
+@one_blas_thread
 def worst_mode_damping(model: USS | UMat, near: complex, *, k: float = 1.0, rtol: float = 0.01,
                        time_limit: float = 60.0) -> ModeDamping:
     """Worst-case damping ratio of the mode nearest ``near`` at the nominal (e.g. the Dutch roll).
