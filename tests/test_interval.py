@@ -98,3 +98,17 @@ def test_solve_encloses_the_inverse_over_the_box():
         for idx, v in np.ndenumerate(inv):
             assert X[idx].lo <= v <= X[idx].hi
     np.testing.assert_allclose(np.asarray(solve(M, np.eye(3)), dtype=float), np.linalg.inv(M), atol=1e-15)
+
+
+def test_adding_an_exact_zero_and_multiplying_by_one_are_exact():
+    """``x + 0 = x`` and ``x * (+-1) = +-x`` in IEEE arithmetic: no outward rounding (a kinematic row of
+    the enclosure stays an exact unit row, which the zero-frequency test of robust.lowband reads)."""
+    from yawdamper.interval import Interval
+
+    x = Interval(0.1, 0.3)
+    for y in (x + 0.0, 0.0 + x, x + Interval(0.0, 0.0), x * 1.0, 1.0 * x):
+        assert (y.lo, y.hi) == (0.1, 0.3)
+    z = x * -1.0
+    assert (z.lo, z.hi) == (-0.3, -0.1)
+    w = Interval(0.1, 0.3) + Interval(0.2, 0.2)  # a general sum is still rounded outward
+    assert w.lo < 0.1 + 0.2 <= w.hi or w.lo <= 0.30000000000000004 <= w.hi

@@ -60,11 +60,20 @@ def _mul_bounds(a: float, b: float, c: float, d: float) -> tuple[float, float]:
     """Outward-rounded ``[a, b] * [c, d]``."""
     if a == b == 0.0 or c == d == 0.0:
         return 0.0, 0.0
+    if a == b and a in (1.0, -1.0):  # x * 1 and x * -1 are exact
+        return (c, d) if a > 0 else (-d, -c)
+    if c == d and c in (1.0, -1.0):
+        return (a, b) if c > 0 else (-b, -a)
     p = [0.0 if math.isnan(v) else v for v in (a * c, a * d, b * c, b * d)]  # 0 * inf: 0
     return _dn(min(p)), _up(max(p))
 
 
 def _add_bounds(a: float, b: float, c: float, d: float) -> tuple[float, float]:
+    """Outward-rounded ``[a, b] + [c, d]`` (exact when one term is exactly ``[0, 0]``: ``x + 0 = x``)."""
+    if c == d == 0.0:
+        return a, b
+    if a == b == 0.0:
+        return c, d
     return _dn(a + c), _up(b + d)
 
 
