@@ -35,7 +35,12 @@ by the mixed-mu upper bound of :mod:`.realmu`:
    rounding-error bounds, :mod:`.kyp`).  With the LFT's nominal state matrix proved Hurwitz
    (:func:`~.kyp.hurwitz_certificate`: a re-checked Lyapunov matrix or the exact Routh test) and
    the LFT well posed (no feedthrough), no eigenvalue of any member can reach the imaginary axis
-   along the connected set from the nominal: every matrix of the cell is stable.
+   along the connected set from the nominal: every matrix of the cell is stable.  When the sweep
+   fails at ``w = 0`` and the cell's slowest mode is a lone real root (the spiral), the low-band
+   proof of :mod:`.lowband` is tried instead: the sweep above a radius ``r``, the same sweep on
+   the half circle ``|s| = r`` in the left half-plane (a Cayley transform), one eigenvalue inside
+   it at the nominal, and no singular real member (the D-G test at ``w = 0`` with the kinematic
+   columns taken out, then at the vertices of the rank-one coordinates).
 4. **Structures.** Each state structure that can occur in a cell (a tank sloshing, or held by
    gravity; :meth:`~.family.ClosedLoopFamily.candidate_structures`) is proved on the whole cell.
    Cells touching an empty tank use the fill-scaled slosh coordinates of the maps (a similarity at
@@ -75,11 +80,13 @@ import numpy as np
 from ..design.schema import Design
 from ..errors import InputError
 from ..plant import Plant
+from ..threads import one_blas_thread
 from .bnb import MapContext, envelope_boundaries, initial_cells, local_witness_search, split_axis, witness_search
 from .box import ParameterBox
 from .enclosure import MatrixEnclosure, enclose, norm2_bound
 from .family import ClosedLoopFamily, CustomFamily
 from .kyp import hurwitz_certificate
+from .lowband import prove_low_band
 from .margin import box_distance, declared_ranges, scaled_ranges
 from .realmu import LFTData, prove_mu_below
 
@@ -88,10 +95,13 @@ from .realmu import LFTData, prove_mu_below
 #: stiff two-cart peer), so the intervals rest on the Hamiltonian's first-order error bounds.
 CERTIFY = False
 
-__all__ = ["CERTIFY", "CellLFT", "cell_lft", "EnvelopeCell", "EnvelopeProof", "prove_envelope", "EnvelopeRobustMargin",
-           "envelope_robust_margin"]
+__all__ = ["CERTIFY", "LADDER", "CellLFT", "cell_lft", "dc_columns", "EnvelopeCell",
+           "EnvelopeProof", "prove_envelope",
+           "EnvelopeRobustMargin", "envelope_robust_margin"]
 
 _U = 2.0 ** -53
+#: Factors tried upwards when ``k = 1`` is neither proved nor refuted (:func:`envelope_robust_margin`).
+LADDER = (0.125, 0.25, 0.5, 0.75)
 _RANK_RTOL = 1e-10
 _WEIGHT_FLOOR = 1e-3
 
@@ -142,18 +152,56 @@ def _factor(G: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return L, Rf, bound * (1 + 1e-12)
 
 
-def cell_lft(enc: MatrixEnclosure) -> CellLFT:
-    """The mixed real / complex-full LFT of an enclosure (see the module docstring, steps 1-2)."""
+def dc_columns(enc: MatrixEnclosure) -> tuple[tuple[int, int], ...]:
+    """Pairs ``(i, j)``: row ``i`` of every member is ``c e_j'`` with ``c`` bounded away from 0.
+
+    Such a row (an exact kinematic row, ``d e / dt = edot``, ``d delta_r / dt = delta_r_rate``:
+    slopes and remainder only in its one non-zero entry of ``G0``) forces ``x_j = 0`` in every
+    null vector, and expanding ``det X`` along it leaves ``c`` times a minor without column
+    ``j``: ``det X`` does not depend on the rest of column ``j``.
+    """
+    out = []
+    G0 = np.asarray(enc.G0, dtype=float)
+    R = np.asarray(enc.remainder, dtype=float)
+    for i in range(enc.n):
+        nz = np.nonzero(G0[i])[0]
+        if nz.size != 1:
+            continue
+        j = int(nz[0])
+        others = np.ones(enc.n, dtype=bool)
+        others[j] = False
+        if np.any(R[i, others] != 0) or any(np.any(enc.slopes[k][i, others] != 0) for k in enc.varying):
+            continue
+        spread = float(R[i, j]) + sum(abs(float(enc.slopes[k][i, j])) for k in enc.varying)
+        if abs(float(G0[i, j])) > 2.0 * spread:
+            out.append((i, j))
+    return tuple(out)
+
+
+def cell_lft(enc: MatrixEnclosure, drop_columns: Sequence[tuple[int, int]] = ()) -> CellLFT:
+    """The mixed real / complex-full LFT of an enclosure (see the module docstring, steps 1-2).
+
+    ``drop_columns`` (pairs ``(i, j)`` of :func:`dc_columns`): the slopes and the remainder are
+    zeroed in column ``j`` but row ``i``, for the zero-frequency test of :mod:`.lowband` (the
+    determinant of every member unchanged).
+    """
     n = enc.n
     cols: list[np.ndarray] = []
     rows: list[np.ndarray] = []
     blocks: list[tuple[int, ...]] = []
     names: list[str] = []
     ranks: dict[str, int] = {}
+    mask = np.zeros((n, n), dtype=bool)
+    for i0, j0 in drop_columns:
+        mask[:, j0] = True
+        mask[i0, j0] = False
     R = np.array(enc.remainder, dtype=float)
+    R[mask] = 0.0
     q = 0
     for i in enc.varying:
-        L, Rf, E = _factor(enc.slopes[i])
+        Gi = np.array(enc.slopes[i], dtype=float)
+        Gi[mask] = 0.0
+        L, Rf, E = _factor(Gi)
         R = R + E
         r = L.shape[1]
         if r == 0:
@@ -279,15 +327,27 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             if cl.lft.q == 0:
                 continue
             # certify=True: every frequency interval carries a re-checked generalized KYP certificate
-            sw = prove_mu_below(cl.lft.balanced(), 1.0, deadline=deadline, certify=certify)
+            bal = cl.lft.balanced()
+            sw = prove_mu_below(bal, 1.0, deadline=deadline, certify=certify)
+            solves += sw.solves
+            if not sw.proved and sw.failed_at == 0.0:
+                # the slow real root (the spiral) near s = 0: the low-band proof (.lowband)
+                dc = dc_columns(enc)
+                zero = cell_lft(enc, dc).lft.balanced() if dc else None
+                lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero)
+                if lb is not None:
+                    solves += lb.solves
+                    if lb.proved:
+                        continue
+                    return False, f"w = 0: {sw.reason}; low band: {lb.reason}", solves, enc, j
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
             return False, f"numerical failure: {exc}", solves, enc, j
-        solves += sw.solves
         if not sw.proved:
             return False, sw.reason, solves, enc, j
     return True, "", solves, None, 0
 
 
+@one_blas_thread
 def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *, max_depth: int = 10,
                    time_limit: float = 120.0, initial: Sequence[ParameterBox] | None = None,
                    n_samples: int = 3) -> EnvelopeProof:
@@ -449,13 +509,16 @@ def _sensitivity(family: ClosedLoopFamily, names: Sequence[str], theta: Mapping[
     return {n: 100.0 * c / tot for n, c in contrib.items()}
 
 
+@one_blas_thread
 def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
                            k_max: float = 1.5, tol: float = 0.1, time_limit: float = 120.0,
                            max_depth: int = 10) -> EnvelopeRobustMargin:
     """Bracket the declared box's stability margin over the whole fill x dihedral envelope.
 
-    ``k = 1`` is decided first; the bracket is then narrowed by bisection (towards ``k_max`` when
-    ``k = 1`` is proved) while time is left, to a relative width ``tol``.  Every lower bound is a
+    ``k = 1`` is decided first (half the time); when it is neither proved nor refuted the factors
+    of :data:`LADDER` are tried upwards, each with all the time left, up to the first not proved;
+    the bracket is then narrowed by bisection (towards ``k_max`` when ``k = 1`` is proved) while
+    time is left, to a relative width ``tol``.  Every lower bound is a
     proof over the whole envelope (:func:`prove_envelope`), every upper bound a witness.
 
     Raises
@@ -476,7 +539,7 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
     wit: dict[str, float] | None = None
     lam: complex | None = None
 
-    def run(k: float) -> Status:
+    def run(k: float, share: float = 0.5) -> Status:
         nonlocal upper, wit, lam
         scaled, clipped = scaled_ranges(ranges, k)
         if clipped and k <= 1.0:
@@ -485,8 +548,8 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
             return "inconclusive"
         box = base.with_parameters(scaled)
         left = deadline - time.monotonic()
-        # k = 1 may take half the budget, each later factor half of what is left
-        pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(0.5 * left, 1.0))
+        # k = 1 may take half the budget, each later factor its share of what is left
+        pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(share * left, 1.0))
         note = ""
         w = pr.witness
         if pr.status == "violated" and w is not None and w.witness is not None:
@@ -501,6 +564,17 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
     hi = k_max if s1 == "certified" else min(1.0, upper)
     if s1 == "certified":
         lower = 1.0
+    elif math.isinf(upper):
+        # k = 1 undecided and no witness: climb from a small box (cheap proofs first, each with all
+        # the time left) so that the time ends on the largest box proved, not on halved budgets
+        for k in LADDER:
+            if time.monotonic() > deadline - 1.0 or k >= hi:
+                break
+            s = run(k, share=1.0)
+            if s != "certified":
+                hi = min(hi, k)
+                break
+            lower = k
     while time.monotonic() < deadline - 1.0:
         top = min(hi, upper)
         if top - lower <= tol * max(top, 1e-9) and math.isfinite(top):

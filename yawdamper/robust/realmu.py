@@ -714,10 +714,10 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
 
 
 def prove_mu_below(sys: LFTData, beta: float = 1.0, *, max_solves: int = 300,
-                   deadline: float | None = None, certify: bool = False) -> MuSweep:
-    """Prove ``mu(M(jw)) < beta`` on all of ``[0, inf]`` by intervals of fixed D-G scalings.
+                   deadline: float | None = None, certify: bool = False, w_min: float = 0.0) -> MuSweep:
+    """Prove ``mu(M(jw)) < beta`` on all of ``[w_min, inf]`` by intervals of fixed D-G scalings.
 
-    The ends first (``w = 0`` and ``w = inf``), then, from the lowest uncovered frequency up, a
+    The ends first (``w = w_min``, default 0, and ``w = inf``), then, from the lowest uncovered frequency up, a
     scaling computed at that frequency covers the interval of :func:`hamiltonian` around it.
     The nominal stability of ``sys.A`` is *not* checked here (see :mod:`.robstab`).  Past
     ``deadline`` (a ``time.monotonic()`` value) the sweep stops, not proved.
@@ -731,7 +731,9 @@ def prove_mu_below(sys: LFTData, beta: float = 1.0, *, max_solves: int = 300,
     ints: list[MuInterval] = []
     solves = 0
     top = math.inf
-    for w0 in (math.inf, 0.0):
+    if not (w_min >= 0.0 and math.isfinite(w_min)):
+        raise ValueError(f"w_min must be finite and >= 0, not {w_min!r}")
+    for w0 in (math.inf, float(w_min)):
         iv, why = _interval_at(sys, w0, beta, blocks, certify)
         solves += 1
         if iv is None:
@@ -739,7 +741,7 @@ def prove_mu_below(sys: LFTData, beta: float = 1.0, *, max_solves: int = 300,
         ints.append(iv)
         if math.isinf(w0):
             top = iv.lo
-    reach = ints[-1].hi  # covered [0, reach) and (top, inf]
+    reach = ints[-1].hi  # covered [w_min, reach) and (top, inf]
     step = 0.0  # relative look-ahead: the next scaling is computed a little above the covered end
     while reach <= top:
         if solves >= max_solves:
