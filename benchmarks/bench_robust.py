@@ -13,7 +13,9 @@ same columns (no published bracket exists for them: ``none``).
 Run: ``.venv/bin/python benchmarks/bench_robust.py [--ferreres] [--designs]`` (``--ferreres`` adds
 the 14-parameter transport aircraft of MathWorks' "Real Mu Analysis", which prints no margin;
 ``--designs`` the shipped scheduled design's declared derivative box, slosh damping and gain
-scatter on a 5 x 4 fill x dihedral grid, :func:`yawdamper.robust.design_lft.envelope_margin`).
+scatter on a 5 x 4 fill x dihedral grid, :func:`yawdamper.robust.design_lft.envelope_margin`, then
+the proof over the whole envelope of ``robust_margin`` with and without the low band of
+:mod:`yawdamper.robust.lowband`, and a global search for the worst point, evidence only).
 """
 
 from __future__ import annotations
@@ -91,6 +93,61 @@ def main() -> None:
             _row(f"scheduled, {len(names)} params, {len(em.points)} env. points", em.lower, em.upper, "none", "-",
                  worst.critical_frequency, t, cpu, "")
             print(f"    {em.summary()}")
+        whole_envelope(plant, design)
+
+
+def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
+    """The proof over the whole envelope (robust_margin's), with and without the low band, and a global search.
+
+    The baseline in the same process is the same proof with :mod:`yawdamper.robust.lowband` switched
+    off (the whole-axis sweep alone); the global search (scipy's differential evolution over the
+    fill x dihedral envelope x the declared box at ``k = 1`` and ``1.1``) is evidence about the
+    points it visits only: how close the exact margin is to 1.
+    """
+    from scipy.optimize import differential_evolution
+
+    from yawdamper.robust import envelope_mu
+    from yawdamper.robust.box import ParameterBox
+    from yawdamper.robust.design_lft import PROOF_PARAMETERS
+    from yawdamper.robust.family import ClosedLoopFamily
+    from yawdamper.robust.margin import declared_ranges, scaled_ranges
+
+    names = [p.name for p in design.uncertainty if p.name in PROOF_PARAMETERS]
+    lows = {}
+    for label, low_band in (("low band", True), ("whole-axis only", False)):
+        saved = envelope_mu.prove_low_band
+        if not low_band:
+            envelope_mu.prove_low_band = lambda *a, **k: None
+        try:
+            t0, c0 = time.perf_counter(), time.process_time()
+            pm = envelope_mu.envelope_robust_margin(plant, design, names, time_limit=120.0)
+            t, cpu = time.perf_counter() - t0, time.process_time() - c0
+        finally:
+            envelope_mu.prove_low_band = saved
+        lows[label] = pm.lower
+        _row(f"scheduled, {len(names)} params, whole env. ({label})", pm.lower, pm.upper, "none", "-",
+             pm.critical_frequency if pm.eigenvalue is not None else None, t, cpu, "")
+        print("    " + "; ".join(f"k={tr.k:g} {tr.status} ({tr.cells} cells, {tr.elapsed:.0f} s)" for tr in pm.trials))
+    base = lows["whole-axis only"]
+    print(f"    proved k: {lows['low band']:.4g} with the low band, {base:.4g} without "
+          f"(ratio {lows['low band'] / base:.3g})" if base > 0 else
+          f"    proved k: {lows['low band']:.4g} with the low band, 0 without")
+    env = design.envelope
+    fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
+    for k in (1.0, 1.1):
+        scaled, _ = scaled_ranges(declared_ranges(design, names), k)
+        box = ParameterBox.fill_dihedral(env.fill_range, env.dihedral_range).with_parameters(scaled)
+
+        def neg_alpha(x, box=box):  # noqa: ANN001, ANN202
+            A, _ = fam.point(box.names, tuple(x))
+            return -float(np.linalg.eigvals(A).real.max())
+
+        t0 = time.perf_counter()
+        r = differential_evolution(neg_alpha, list(zip(box.lower, box.upper, strict=True)), maxiter=60, popsize=20,
+                                   seed=1, tol=1e-10)
+        at = ", ".join(f"{n} {v:.4g}" for n, v in zip(box.names, r.x, strict=True))
+        dt = time.perf_counter() - t0
+        print(f"    global search at k = {k:g} (evidence): largest Re {-r.fun:+.3g} 1/s in {dt:.0f} s at {at}")
 
 
 def _row(name: str, lower: float, upper: float, pub: str, ratio: str, wc: float | None, t: float, cpu: float,
