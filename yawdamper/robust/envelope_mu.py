@@ -55,7 +55,8 @@ by the mixed-mu upper bound of :mod:`.realmu`:
 6. **Margin.** The declared ranges are scaled about nominal by ``k`` (:func:`~.margin.scaled_ranges`,
    a damping ratio floored at 0; a declared box that would need clipping at ``k <= 1`` is never
    reported proved), the envelope kept at full range; the bracket is ``[lower
-   proved, upper witnessed]`` as :func:`~.robstab.robstab`'s.
+   proved, upper witnessed]`` as :func:`~.robstab.robstab`'s.  ``k = 1`` is tried first; when it is
+   neither proved nor refuted, :data:`LADDER` upwards, each factor with all the time left.
 
 What is proved and what is not: the nominal of every cell's LFT is proved Hurwitz by a re-checked
 certificate (:func:`~.kyp.hurwitz_certificate`); the enclosure is interval arithmetic with its
