@@ -191,7 +191,8 @@ def envelope_margin(plant: Plant, design: Design, names: Sequence[str] | None = 
 
     Fill ``0`` and ``1`` (no sloshing states) are included as grid points.  The time limit is
     shared by the points (the first always runs); a point not reached is left out (its absence
-    is in ``points``).
+    is in ``points``), and the points whose share ran out before a proof are tried again with
+    the time the others left.
     """
     env = design.envelope
     if env is None:
@@ -208,6 +209,17 @@ def envelope_margin(plant: Plant, design: Design, names: Sequence[str] | None = 
         A = point_lft(plant, design, names, fill=float(f), dihedral=float(d))
         m = robstab(A, k_max=k_max, tol=tol, time_limit=max(1.0, left / max(1, n_pts - i)), sensitivity=True)
         out.append((float(f), float(d), m))
+    # a second pass: the points whose share ran out before any proof get the time the others left
+    retry = [j for j, (_, _, m) in enumerate(out) if m.lower <= 0.0]
+    for done, j in enumerate(retry):
+        left = time_limit - (time.monotonic() - t0)
+        if left <= 1.0:
+            break
+        f, d, _ = out[j]
+        A = point_lft(plant, design, names, fill=f, dihedral=d)
+        m = robstab(A, k_max=k_max, tol=tol, time_limit=left / (len(retry) - done), sensitivity=True)
+        if m.lower > out[j][2].lower:
+            out[j] = (f, d, m)
     lower = min(m.lower for _, _, m in out)
     upper = min(m.upper for _, _, m in out)
     key = (lambda t: t[2].upper) if math.isfinite(upper) else (lambda t: t[2].lower)
