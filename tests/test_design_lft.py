@@ -94,3 +94,30 @@ def test_yaw_damper_loop_of_a_user_model_matches_closed_loop():
         np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-9)
     m = robstab(loop)
     assert m.lower <= m.upper and set(m.names) == {"Nbeta_747", "Nr_747"}
+
+
+def test_envelope_margin_retries_a_point_whose_share_ran_out(case, monkeypatch):
+    """A point with nothing proved in its share is run again with the time left (a fake robstab that
+    proves only when given more than its first share)."""
+    from dataclasses import dataclass
+
+    import yawdamper.robust.design_lft as dl
+
+    @dataclass(frozen=True)
+    class Fake:
+        lower: float
+        upper: float
+
+    calls: list[float] = []
+
+    def fake_robstab(A, *, time_limit, **kw):  # noqa: ANN001, ANN202
+        calls.append(time_limit)
+        first = len(calls) == 1
+        return Fake(0.0 if first else 1.5, 1.6)
+
+    monkeypatch.setattr(dl, "robstab", fake_robstab)
+    plant, design = case
+    em = dl.envelope_margin(plant, design, ["N_r'"], grid=(2, 2), time_limit=40)
+    assert len(calls) == 5  # four points, the first again
+    assert calls[-1] > calls[0]  # with the time the others left
+    assert em.lower == 1.5
