@@ -2,13 +2,14 @@
 
 The robust proofs, certificate maps and margins loop over thousands of operations on matrices of
 a few tens of rows (D-G scalings, Hamiltonians, enclosures).  At that size OpenBLAS's threads
-cost more than they give; on the 2-core CI machine, with a second process busy, a 31-channel
+cost more than they give; on the 2-core machine, at a load average of 1.8, a 31-channel
 :class:`~yawdamper.robust.dgsolve.DiagonalDG` solve took 2.05 s with two BLAS threads and
-0.073 s with one, and the whole-envelope proof of the scheduled design with its declared box
-scaled by 1/8 went from inconclusive after 60 s to proved in 14 s (``benchmarks/bench_robust.py``
-measures it).  The entry points of those computations run under :func:`one_blas_thread`
-(``threadpoolctl``, the limit restored on return: a notebook's own large products keep their
-threads); the command line sets it for its whole process.  Dask's workers already start with
+0.073 s with one, and in one comparison the whole-envelope proof of the scheduled design with
+its declared box scaled by 1/8 went from inconclusive after 60 s to proved in 14 s (the gain
+depends on the machine's load: on an idle machine it is small).  The entry points of those
+computations run under :func:`one_blas_thread` (``threadpoolctl``, the limit restored on
+return: a notebook's own large products keep their threads); the command line sets it for its
+whole process.  Dask's workers already start with
 one thread per BLAS (its ``distributed.nanny.pre-spawn-environ``).
 """
 
