@@ -67,11 +67,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kyp import hurwitz_certificate
-from .realmu import LFTData, dg_scaling, frequency_response, prove_mu_below
+from .realmu import LFTData, dg_scaling, eigenvalue_bounds, frequency_response, m_error, phi_margin, prove_mu_below
 
 __all__ = ["cayley", "low_band_radius", "ZeroFrequency", "zero_frequency", "LowBand", "prove_low_band"]
 
-_U = 2.0 ** -53
 #: Largest number of rank-one coordinates whose vertices :func:`zero_frequency` enumerates.
 MAX_VERTEX_COORDINATES = 7
 #: Rank-one coordinates whose influence at ``w = 0`` is below this fraction of the largest are not
@@ -105,19 +104,15 @@ def low_band_radius(A: np.ndarray, gap: float = 4.0) -> float | None:
     whole-axis sweep is the better test), or when an eigenvalue's first-order error disc meets
     the circle.
     """
-    import scipy.linalg as sla
-
-    ev, vl, vr = sla.eig(A, left=True, right=True)
-    if ev.size < 2 or not np.all(np.isfinite(ev)):
+    bounds = eigenvalue_bounds(A)
+    if bounds is None or bounds[0].size < 2:
         return None
+    ev, err = bounds
     order = np.argsort(np.abs(ev))
     l1, l2 = ev[order[0]], ev[order[1]]
     if abs(l1.imag) > 1e-12 * max(1.0, abs(l1)) or abs(l2) < gap * abs(l1) or abs(l1) == 0.0:
         return None
     r = math.sqrt(abs(l1) * abs(l2))
-    den = np.abs(np.sum(vl.conj() * vr, axis=0))
-    kappa = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0) / np.maximum(den, 1e-300)
-    err = 4.0 * A.shape[0] * kappa * _U * float(np.linalg.norm(A, "fro"))
     inside = np.abs(ev) + err < r
     outside = np.abs(ev) - err > r
     if not np.all(inside | outside) or int(inside.sum()) != 1:
@@ -161,7 +156,7 @@ def zero_frequency(sys: LFTData, beta: float = 1.0, *, reference: LFTData | None
     """
     M0 = frequency_response(sys, 0.0)
     sc = None if vertices_only else dg_scaling(M0, sys.blocks, beta, full=sys.full)
-    if sc is not None and sc[2] < -_margin(M0, sc, beta):
+    if sc is not None and sc[2] < -_margin(sys, M0, sc, beta):
         return ZeroFrequency(True, "", (), -math.inf)
     ones = [i for i, b in enumerate(sys.blocks) if len(b) == 1]
     if not ones:
@@ -189,17 +184,16 @@ def zero_frequency(sys: LFTData, beta: float = 1.0, *, reference: LFTData | None
             continue
         Mv = frequency_response(sub, 0.0)
         sv = dg_scaling(Mv, sub.blocks, beta, full=sub.full)
-        if sv is None or sv[2] >= -_margin(Mv, sv, beta):
+        if sv is None or sv[2] >= -_margin(sub, Mv, sv, beta):
             lam = "solver failure" if sv is None else f"max eig {sv[2]:.3g}"
             return ZeroFrequency(False, f"no D-G scaling at w = 0 at the vertex {_vertex_text(sys, vs, signs)} ({lam})",
                                  fixed, math.inf if sv is None else sv[2])
     return ZeroFrequency(True, "", fixed, -math.inf)
 
 
-def _margin(M: np.ndarray, sc: tuple[np.ndarray, np.ndarray, float], beta: float) -> float:
-    from .realmu import _phi_margin
-
-    return _phi_margin(M, sc[0], sc[1], beta)
+def _margin(sys: LFTData, M: np.ndarray, sc: tuple[np.ndarray, np.ndarray, float], beta: float) -> float:
+    """The sweep's rounding margin at ``w = 0`` (:func:`~.realmu.phi_margin` with the solve error of ``M(0)``)."""
+    return phi_margin(M, sc[0], sc[1], beta, m_error(sys, 0.0, M))
 
 
 def _vertex_text(sys: LFTData, vs: list[int], signs: tuple[float, ...]) -> str:

@@ -22,7 +22,7 @@ frequencies the inertia of ``Phi`` is constant, so one evaluation decides a whol
 sweep (:func:`prove_mu_below`) covers ``[0, inf]`` with such intervals.
 
 Every interval is re-checked from the returned numbers: ``D > 0`` and ``Phi(w0) < 0`` with
-rounding margins (:func:`_phi_margin`, including the error of ``M(jw0)`` from its solve), a slack
+rounding margins (:func:`phi_margin`, including the error of ``M(jw0)`` from its solve), a slack
 ``eps`` kept out of the crossing computation (the interval is that of ``Phi + eps I < 0``,
 strictly inside that of ``Phi < 0``), and the crossings of the Hamiltonian counted with their
 error bounds: every eigenvalue whose first-order error disc (``kappa``, ``||H||``, the rounding
@@ -58,7 +58,8 @@ if TYPE_CHECKING:
 from .kyp import BallCover, KYPCertificate, ball_cover, gkyp_certificate
 from .solver import is_solver_failure
 
-__all__ = ["LFTData", "MuInterval", "MuSweep", "hamiltonian", "dg_scaling", "prove_mu_below", "frequency_response"]
+__all__ = ["LFTData", "MuInterval", "MuSweep", "hamiltonian", "dg_scaling", "prove_mu_below", "frequency_response",
+           "eigenvalue_bounds", "phi_margin", "m_error"]
 
 D_MIN = 1e-7   # D >= D_MIN I (bounded condition number of the scaling)
 G_MAX = 1e4
@@ -405,6 +406,23 @@ def _hamiltonian_cond(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float,
     return hamiltonian(sys, Dm, Gm, beta, eps), cond_r
 
 
+def eigenvalue_bounds(X: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Eigenvalues of ``X`` and their first-order error bounds ``4 n kappa u ||X||_F``.
+
+    ``kappa`` from each eigenvalue's left and right eigenvectors (Wilkinson's condition number;
+    Golub & Van Loan, *Matrix Computations*, 4th ed., sec. 7.2.2): the eigenvalue of the matrix
+    computed with a backward error of about ``n u ||X||``.  None if an eigenvalue is not finite.
+    """
+    import scipy.linalg as sla
+
+    ev, vl, vr = sla.eig(X, left=True, right=True)
+    if not np.all(np.isfinite(ev)):
+        return None
+    den = np.abs(np.sum(vl.conj() * vr, axis=0))
+    kappa = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0) / np.maximum(den, 1e-300)
+    return ev, 4.0 * X.shape[0] * kappa * _U * float(np.linalg.norm(X, "fro"))
+
+
 def _crossings(H: np.ndarray, cond_r: float = 1.0) -> tuple[np.ndarray, np.ndarray] | None:
     """Crossing frequencies ``w >= 0`` of the imaginary axis by eigenvalues of ``H``, with error radii.
 
@@ -429,13 +447,11 @@ def _crossings(H: np.ndarray, cond_r: float = 1.0) -> tuple[np.ndarray, np.ndarr
     # a diagonal similarity by powers of two (exact; LAPACK's gebal, as geevx balances): the
     # eigenvalues are those of H, and an entrywise-relative rounding of H stays entrywise relative
     H = sla.matrix_balance(H, permute=False)[0]
-    ev, vl, vr = sla.eig(H, left=True, right=True)
-    if not np.all(np.isfinite(ev)):
+    bounds = eigenvalue_bounds(H)
+    if bounds is None:
         return None
-    nrm = float(np.linalg.norm(H, "fro"))
-    den = np.abs(np.sum(vl.conj() * vr, axis=0))
-    kappa = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0) / np.maximum(den, 1e-300)
-    err = 4.0 * H.shape[0] * kappa * _U * nrm * (1.0 + cond_r)
+    ev, err = bounds
+    err = err * (1.0 + cond_r)
     if np.any(err > 1e-7 * np.maximum(1.0, np.abs(ev))):
         return None
     on = np.abs(ev.real) <= err + _EIG_IMAG_TOL * np.maximum(1.0, np.abs(ev))
@@ -498,7 +514,7 @@ def _crossings_mp(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Dm
     return np.array(cen, dtype=float), np.array(rad, dtype=float)
 
 
-def _phi_margin(M: np.ndarray, Dm: np.ndarray, Gm: np.ndarray, beta: float, err_m: float = 0.0) -> float:
+def phi_margin(M: np.ndarray, Dm: np.ndarray, Gm: np.ndarray, beta: float, err_m: float = 0.0) -> float:
     """Rounding margin ``gamma`` of ``max eig Phi < 0``: accepted only if ``max eig Phi <= -gamma``.
 
     ``gamma = 64 q u (||M||^2 ||D|| + 2 ||G|| ||M|| + beta^2 ||D||)`` (the rounding of the products
@@ -510,7 +526,7 @@ def _phi_margin(M: np.ndarray, Dm: np.ndarray, Gm: np.ndarray, beta: float, err_
     return 64.0 * q * _U * (nm * nm * nd + 2.0 * ng * nm + beta * beta * nd) + (2.0 * nm * nd + 2.0 * ng) * err_m
 
 
-def _m_error(sys: LFTData, w: float, M: np.ndarray) -> float:
+def m_error(sys: LFTData, w: float, M: np.ndarray) -> float:
     """Error estimate of ``M(jw)`` from its solve: ``4 n cond(jwI - A) u ||M||`` (0 at ``w = inf``)."""
     if math.isinf(w) or sys.A.shape[0] == 0:
         return 0.0
@@ -602,7 +618,7 @@ def _certified(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, w0: fl
     return None
 
 
-def _unit_scaled(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, eps: float
+def _unit_scaled(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, eps: float
                  ) -> tuple[LFTData, np.ndarray, np.ndarray, float]:
     """The Hamiltonian's data with diagonal scalings brought near ``D = I`` by an exact congruence.
 
@@ -613,8 +629,8 @@ def _unit_scaled(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, eps:
     is: it commutes with ``Delta``), ``M' = T M T^-1`` (``B' = B T^-1``, ``C' = T C``, exact) with
     ``D' = T^-1 D T^-1``, ``G' = T^-1 G T^-1`` gives ``Phi(M, D, G) = T Phi(M', D', G') T``, a
     congruence: ``Phi' < -eps' I`` on an interval proves ``Phi < 0`` there (Fan, Tits & Doyle 1991
-    scalings are defined up to this congruence).  ``eps' = -max eig Phi'(w0) / 2``; other data are
-    returned unchanged.
+    scalings are defined up to this congruence).  ``eps' = eps / max(T)^2``: ``Phi(w0) <= -2 eps I``
+    gives ``Phi'(w0) <= -2 eps T^-2 <= -2 eps' I``.  Other data are returned unchanged.
     """
     off = Dm - np.diag(np.diag(Dm))
     goff = Gm - np.diag(np.diag(Gm))
@@ -663,11 +679,11 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
     if sc is None:
         return None, "solver failure"
     Dm, Gm, lam = sc
-    gamma = _phi_margin(M, Dm, Gm, beta, _m_error(sys, w0, M))
+    gamma = phi_margin(M, Dm, Gm, beta, m_error(sys, w0, M))
     if lam >= -gamma:
         return None, f"no D-G scaling at w = {w0:.6g} rad/s (max eig {lam:.3g}, rounding margin {gamma:.2g})"
     eps = -0.5 * lam
-    hsys, hD, hG, heps = (sys, Dm, Gm, eps) if certify else _unit_scaled(sys, Dm, Gm, beta, eps)
+    hsys, hD, hG, heps = (sys, Dm, Gm, eps) if certify else _unit_scaled(sys, Dm, Gm, eps)
     H, cond_r = _hamiltonian_cond(hsys, hD, hG, beta, heps)
     cr = _crossings(H, cond_r) if H is not None else None
     if cr is None:  # ill-conditioned eigenvalues or R: the Hamiltonian built and solved in mpmath
@@ -694,7 +710,7 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
         pts.append(math.inf)
     for p in pts:
         Mp = frequency_response(sys, p)
-        if float(np.linalg.eigvalsh(phi(Mp, Dm, Gm, beta)).max()) >= -_phi_margin(Mp, Dm, Gm, beta):
+        if float(np.linalg.eigvalsh(phi(Mp, Dm, Gm, beta)).max()) >= -phi_margin(Mp, Dm, Gm, beta):
             return None, f"re-check failed at w = {p:.6g} rad/s"
     if not certify:
         return MuInterval(lo, hi, w0, lam), ""
