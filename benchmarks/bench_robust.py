@@ -100,7 +100,7 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     """The proof over the whole envelope (robust_margin's), with and without the low band, and a global search.
 
     The baseline in the same process is the same proof with :mod:`yawdamper.robust.lowband` switched
-    off (the whole-axis sweep alone); the global search (scipy's differential evolution over the
+    off (``low_band=False``: the whole-axis sweep alone); the global search (scipy's differential evolution over the
     fill x dihedral envelope x the declared box at ``k = 1`` and ``1.1``) is evidence about the
     points it visits only: how close the exact margin is to 1.
     """
@@ -115,15 +115,9 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     names = [p.name for p in design.uncertainty if p.name in PROOF_PARAMETERS]
     lows = {}
     for label, low_band in (("low band", True), ("whole-axis only", False)):
-        saved = envelope_mu.prove_low_band
-        if not low_band:
-            envelope_mu.prove_low_band = lambda *a, **k: None
-        try:
-            t0, c0 = time.perf_counter(), time.process_time()
-            pm = envelope_mu.envelope_robust_margin(plant, design, names, time_limit=120.0)
-            t, cpu = time.perf_counter() - t0, time.process_time() - c0
-        finally:
-            envelope_mu.prove_low_band = saved
+        t0, c0 = time.perf_counter(), time.process_time()
+        pm = envelope_mu.envelope_robust_margin(plant, design, names, time_limit=120.0, low_band=low_band)
+        t, cpu = time.perf_counter() - t0, time.process_time() - c0
         lows[label] = pm.lower
         _row(f"scheduled, {len(names)} params, whole env. ({label})", pm.lower, pm.upper, "none", "-",
              pm.critical_frequency if pm.eigenvalue is not None else None, t, cpu, "")

@@ -309,7 +309,8 @@ class EnvelopeProof:
 
 
 def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, deadline: float,
-                 certify: bool = CERTIFY) -> tuple[bool, str, int, MatrixEnclosure | None, int]:
+                 certify: bool = CERTIFY, low_band: bool = True
+                 ) -> tuple[bool, str, int, MatrixEnclosure | None, int]:
     """Every structure of the cell proved?  ``(proved, why, solves, enclosure that failed, piece index)``."""
     pieces = family.pieces(box, small_fill=True)
     if not pieces:
@@ -331,7 +332,7 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             bal = cl.lft.balanced()
             sw = prove_mu_below(bal, 1.0, deadline=deadline, certify=certify)
             solves += sw.solves
-            if not sw.proved and sw.failed_at == 0.0:
+            if low_band and not sw.proved and sw.failed_at == 0.0:
                 # the slow real root (the spiral) near s = 0: the low-band proof (.lowband)
                 dc = dc_columns(enc)
                 zero = cell_lft(enc, dc).lft.balanced() if dc else None
@@ -351,7 +352,7 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
 @one_blas_thread
 def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *, max_depth: int = 10,
                    time_limit: float = 120.0, initial: Sequence[ParameterBox] | None = None,
-                   n_samples: int = 3) -> EnvelopeProof:
+                   n_samples: int = 3, low_band: bool = True) -> EnvelopeProof:
     """Prove every member of ``box`` stable, or refute with a witness (see the module docstring).
 
     Parameters
@@ -368,6 +369,9 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
         design's).
     n_samples : int
         Witness grid points per active axis (:meth:`~.box.ParameterBox.grid`).
+    low_band : bool
+        Try the low-band proof of :mod:`.lowband` where the whole-axis sweep fails at ``w = 0``
+        (default; off: the sweep alone, the benchmark's baseline).
     """
     t0 = time.monotonic()
     deadline = t0 + time_limit
@@ -393,7 +397,7 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
                                      lam, "witness on the sample grid"))
             status = "violated"
             break
-        ok, why, ns, enc, j = _cell_proved(family, cell, deadline)
+        ok, why, ns, enc, j = _cell_proved(family, cell, deadline, low_band=low_band)
         solves += ns
         if ok:
             done.append(EnvelopeCell(cell.lower, cell.upper, "certified", depth))
@@ -513,14 +517,15 @@ def _sensitivity(family: ClosedLoopFamily, names: Sequence[str], theta: Mapping[
 @one_blas_thread
 def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
                            k_max: float = 1.5, tol: float = 0.1, time_limit: float = 120.0,
-                           max_depth: int = 10) -> EnvelopeRobustMargin:
+                           max_depth: int = 10, low_band: bool = True) -> EnvelopeRobustMargin:
     """Bracket the declared box's stability margin over the whole fill x dihedral envelope.
 
     ``k = 1`` is decided first (half the time); when it is neither proved nor refuted the factors
     of :data:`LADDER` are tried upwards, each with all the time left, up to the first not proved;
     the bracket is then narrowed by bisection (towards ``k_max`` when ``k = 1`` is proved) while
     time is left, to a relative width ``tol``.  Every lower bound is a
-    proof over the whole envelope (:func:`prove_envelope`), every upper bound a witness.
+    proof over the whole envelope (:func:`prove_envelope`, ``low_band`` passed on), every upper
+    bound a witness.
 
     Raises
     ------
@@ -550,7 +555,7 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
         box = base.with_parameters(scaled)
         left = deadline - time.monotonic()
         # k = 1 may take half the budget, each later factor its share of what is left
-        pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(share * left, 1.0))
+        pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(share * left, 1.0), low_band=low_band)
         note = ""
         w = pr.witness
         if pr.status == "violated" and w is not None and w.witness is not None:
