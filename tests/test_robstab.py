@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from yawdamper.robust import realmu
-from yawdamper.robust.robstab import lft_data, robstab, worst_decay
+from yawdamper.robust.robstab import lft_data, robstab
 from yawdamper.robust.uncertain import UReal, block
+from yawdamper.robust.worstcase import worst_decay
 
 
 def kharitonov():
@@ -95,7 +96,7 @@ def test_worst_decay_brackets_the_closed_form():
 def test_damping_cone_margin_of_an_oscillator_is_exact():
     """``s^2 + 2 z w s + w^2`` with ``z = 0.3 +- 0.2``: damping above 0.15 is lost at ``z = 0.15``,
     ``k = 0.15 / 0.2 = 0.75`` (closed form: the damping ratio of the pair is ``z`` itself)."""
-    from yawdamper.robust.robstab import damping_cone
+    from yawdamper.robust.worstcase import damping_cone
 
     z = UReal("z", 0.3, plusminus=0.2)
     A = block([[0.0, 1.0], [-4.0, -4.0 * z]])
@@ -178,8 +179,8 @@ def test_worst_mode_damping_of_one_mode_closed_form():
     With a less damped second oscillator (``zeta = 0.1``) the witness still tracks the first mode,
     and the proof is that other mode's: the note says so.
     """
-    from yawdamper.robust.robstab import worst_mode_damping
     from yawdamper.robust.uncertain import UReal, block
+    from yawdamper.robust.worstcase import worst_mode_damping
 
     c = UReal("c", 0.6, range=(0.4, 0.8))
     A = block([[0.0, 1.0, 0, 0], [-1.0, -c, 0, 0], [0, 0, -3.0, 0.5], [0, 0, 0, -2.0]])

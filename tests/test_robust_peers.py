@@ -396,8 +396,8 @@ def test_ultidyn_object_rules():
     """``ULTIDyn`` (MATLAB ``ultidyn``): SISO only, positive bound, enters the arithmetic as a
     channel; the analyses that read a real state matrix refuse it with a clear error."""
     from yawdamper.errors import InputError
-    from yawdamper.robust.robstab import damping_cone, worst_decay
     from yawdamper.robust.uncertain import ULTIDyn, UReal, feedback, tf
+    from yawdamper.robust.worstcase import damping_cone, worst_decay
 
     d = ULTIDyn("delta", bound=2.0)
     assert (d.lower, d.upper, d.bound) == (-2.0, 2.0, 2.0) and "ULTIDyn" in repr(d)

@@ -51,8 +51,9 @@ from .lmi import LMICertificate, decay_certificate, nullspace_slack
 from .margin import MarginStep, RobustMargin, family_margin, robust_margin
 from .modal import ModalCertificate, modal_region_certificate, region_distance
 from .model_file import ModelFile, load_model
-from .robstab import StabilityMargin, robstab, worst_decay
+from .robstab import StabilityMargin, robstab
 from .uncertain import USS, ULTIDyn, UMat, UReal, block, feedback, inv, series, tf, ureals_from_file, uss
+from .worstcase import worst_decay
 
 __all__ = [
     "ParameterBox", "PARAMETERS", "ClosedLoopFamily", "CustomFamily", "CellPiece", "GainRange", "resolve_damper",

@@ -55,9 +55,10 @@ from ..errors import InputError
 from ..threads import one_blas_thread
 from .kyp import hurwitz_certificate
 from .realmu import LFTData, MuSweep, mu_upper, prove_mu_below, structure
-from .uncertain import USS, UMat, UReal, block, is_dynamic
+from .uncertain import USS, UMat, UReal, is_dynamic
 
-__all__ = ["StabilityMargin", "robstab", "lft_data", "worst_decay", "damping_cone", "ModeDamping", "worst_mode_damping"]
+__all__ = ["StabilityMargin", "robstab", "lft_data", "spectral_abscissa", "spectral_abscissa_grad", "sample_directions",
+           "prove_box", "BoxProof"]
 
 _EIG_TOL = 1e-9
 
@@ -284,7 +285,7 @@ def _find_dyn_witness(sys: LFTData, lo1: np.ndarray, hi1: np.ndarray, k_max: flo
     c0, g0, w0 = _complex_margin(sys, np.zeros(p))
     best = _DynWitness(c0, np.zeros(p), g0, w0) if math.isfinite(c0) else None
     if p:
-        dirs = _directions(p, lo1, hi1, n_sobol)
+        dirs = sample_directions(p, lo1, hi1, n_sobol)
         ts = k_max * (np.arange(1, 33) / 32) ** 1.5
         cands: list[tuple[float, np.ndarray]] = []
         for dvec in dirs:
@@ -374,7 +375,7 @@ def _states(sys: LFTData, deltas: np.ndarray) -> np.ndarray:
     return sys.A[None] + (sys.B[None] * dv[:, None, :]) @ X
 
 
-def _alpha(sys: LFTData, deltas: np.ndarray) -> np.ndarray:
+def spectral_abscissa(sys: LFTData, deltas: np.ndarray) -> np.ndarray:
     """Largest real part of the eigenvalues at each point (``inf`` where ill posed)."""
     out = np.full(deltas.shape[0], np.inf)
     with np.errstate(all="ignore"):
@@ -390,7 +391,7 @@ def _alpha(sys: LFTData, deltas: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(out), out, np.inf)
 
 
-def _alpha_grad(sys: LFTData, delta: np.ndarray) -> tuple[float, np.ndarray, complex]:
+def spectral_abscissa_grad(sys: LFTData, delta: np.ndarray) -> tuple[float, np.ndarray, complex]:
     """Largest real part, its gradient in ``delta`` (eigenvalue perturbation), and the eigenvalue."""
     import scipy.linalg as sla
 
@@ -433,7 +434,7 @@ def _ray_search(sys: LFTData, dirs: np.ndarray, k_max: float, n_t: int = 48) -> 
     """First unstable factor along each ray ``t * dir`` (dirs scaled so ``k(dir) = 1``)."""
     ts = k_max * (np.arange(1, n_t + 1) / n_t) ** 1.5
     P = (ts[None, :, None] * dirs[:, None, :]).reshape(-1, dirs.shape[1])
-    al = _alpha(sys, P).reshape(dirs.shape[0], n_t)
+    al = spectral_abscissa(sys, P).reshape(dirs.shape[0], n_t)
     out: list[_Witness] = []
     for i in range(dirs.shape[0]):
         hit = np.nonzero(al[i] > _EIG_TOL)[0]
@@ -445,11 +446,11 @@ def _ray_search(sys: LFTData, dirs: np.ndarray, k_max: float, n_t: int = 48) -> 
             if b - a <= 1e-7 * b:
                 break
             m = 0.5 * (a + b)
-            if _alpha(sys, (m * dirs[i])[None])[0] > _EIG_TOL:
+            if spectral_abscissa(sys, (m * dirs[i])[None])[0] > _EIG_TOL:
                 b = m
             else:
                 a = m
-        out.append(_Witness(b, b * dirs[i], float(_alpha(sys, (b * dirs[i])[None])[0])))
+        out.append(_Witness(b, b * dirs[i], float(spectral_abscissa(sys, (b * dirs[i])[None])[0])))
     out.sort(key=lambda w: w.k)
     return out
 
@@ -467,14 +468,14 @@ def _local_shrink(sys: LFTData, w: _Witness, lo1: np.ndarray, hi1: np.ndarray, i
 
         def f(d: np.ndarray) -> tuple[float, np.ndarray]:
             try:
-                a, g, _ = _alpha_grad(sys, d)
+                a, g, _ = spectral_abscissa_grad(sys, d)
             except (np.linalg.LinAlgError, ValueError):
                 return 1e6, np.zeros_like(d)
             return -a, -g
 
         r = minimize(f, x0, jac=True, method="L-BFGS-B", bounds=bounds, options={"maxiter": 60})
         d = np.clip(r.x, k * lo1, k * hi1)
-        a = float(_alpha(sys, d[None])[0])
+        a = float(spectral_abscissa(sys, d[None])[0])
         if a > _EIG_TOL:
             best = _Witness(_kfactor(d, lo1, hi1), d, a)
         else:
@@ -482,7 +483,7 @@ def _local_shrink(sys: LFTData, w: _Witness, lo1: np.ndarray, hi1: np.ndarray, i
     return best
 
 
-def _directions(p: int, lo1: np.ndarray, hi1: np.ndarray, n_sobol: int, seed: int = 20261224) -> np.ndarray:
+def sample_directions(p: int, lo1: np.ndarray, hi1: np.ndarray, n_sobol: int, seed: int = 20261224) -> np.ndarray:
     """Vertices of the declared box and Sobol' points on its boundary, scaled to ``k = 1``."""
     dirs = []
     if p <= 10:
@@ -513,7 +514,7 @@ def _directions(p: int, lo1: np.ndarray, hi1: np.ndarray, n_sobol: int, seed: in
 def _find_witness(sys: LFTData, lo1: np.ndarray, hi1: np.ndarray, k_max: float, n_sobol: int = 256
                   ) -> _Witness | None:
     p = len(lo1)
-    ws = _ray_search(sys, _directions(p, lo1, hi1, n_sobol), k_max)
+    ws = _ray_search(sys, sample_directions(p, lo1, hi1, n_sobol), k_max)
     if not ws:
         return None
     best = None
@@ -533,12 +534,12 @@ def _box_witness(sys: LFTData, c: np.ndarray, h: np.ndarray) -> np.ndarray | Non
     if p <= 8:
         pts += [c + h * np.array(s) for s in itertools.product((-1.0, 1.0), repeat=p)]
     pts_a = np.array(pts)
-    al = _alpha(sys, pts_a)
+    al = spectral_abscissa(sys, pts_a)
     if np.any(al > _EIG_TOL):
         return pts_a[int(np.argmax(al))]
 
     def f(d: np.ndarray) -> tuple[float, np.ndarray]:
-        a, g, _ = _alpha_grad(sys, d)
+        a, g, _ = spectral_abscissa_grad(sys, d)
         return -a, -g
 
     x0 = pts_a[int(np.argmax(al))]
@@ -548,12 +549,15 @@ def _box_witness(sys: LFTData, c: np.ndarray, h: np.ndarray) -> np.ndarray | Non
     except (np.linalg.LinAlgError, ValueError):
         return None
     d = np.clip(r.x, c - h, c + h)
-    return d if _alpha(sys, d[None])[0] > _EIG_TOL else None
+    return d if spectral_abscissa(sys, d[None])[0] > _EIG_TOL else None
 
 
 # ---------------------------------------------------------------------------------- proof
 @dataclass
-class _Proof:
+class BoxProof:
+    """Outcome of :func:`prove_box`: proved, boxes and frequency solves used, a witness (normalized) or
+    None, a note, and the frequency where a sweep failed."""
+
     proved: bool
     boxes: int
     solves: int
@@ -583,8 +587,8 @@ def stable_with_margin(Ac: np.ndarray) -> bool:
     return bool(np.all(ev.real + np.maximum(err, floor) < 0.0))
 
 
-def _prove_box(sys: LFTData, lo: np.ndarray, hi: np.ndarray, max_boxes: int, deadline: float,
-               certify: bool = False) -> _Proof:
+def prove_box(sys: LFTData, lo: np.ndarray, hi: np.ndarray, max_boxes: int, deadline: float,
+               certify: bool = False) -> BoxProof:
     """Branch and bound: prove every member of the box ``lo..hi`` (normalized) stable."""
     stack = [(lo, hi)]
     boxes = solves = 0
@@ -595,18 +599,18 @@ def _prove_box(sys: LFTData, lo: np.ndarray, hi: np.ndarray, max_boxes: int, dea
         c, h = 0.5 * (a + b), 0.5 * (b - a)
         boxes += 1
         if boxes > max_boxes or time.monotonic() > deadline:
-            return _Proof(False, boxes, solves, None, note or f"more than {max_boxes} boxes or out of time",
+            return BoxProof(False, boxes, solves, None, note or f"more than {max_boxes} boxes or out of time",
                           failed_at)
         Ac = sys.state_matrix(c)
         if not stable_with_margin(Ac) and not len(c):
-            return _Proof(False, boxes, solves, None, "the nominal is not proved stable")
+            return BoxProof(False, boxes, solves, None, "the nominal is not proved stable")
         if not stable_with_margin(Ac):
-            return _Proof(False, boxes, solves, c if _alpha(sys, c[None])[0] > _EIG_TOL else None,
+            return BoxProof(False, boxes, solves, c if spectral_abscissa(sys, c[None])[0] > _EIG_TOL else None,
                           "a box centre is not proved stable (eigenvalues within their error bounds of the axis)")
         try:
             rec = sys.recentred(c, h).balanced()
             if certify and not hurwitz_certificate(rec.A):  # the nominal of the proof, by Lyapunov
-                return _Proof(False, boxes, solves, None, "a box centre is not proved stable (Lyapunov re-check)")
+                return BoxProof(False, boxes, solves, None, "a box centre is not proved stable (Lyapunov re-check)")
             sw: MuSweep = prove_mu_below(rec, 1.0, deadline=deadline, certify=certify)
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as e:
             sw = MuSweep(False, (), None, f"numerical failure: {e}", 0)
@@ -616,10 +620,10 @@ def _prove_box(sys: LFTData, lo: np.ndarray, hi: np.ndarray, max_boxes: int, dea
         note = sw.reason
         failed_at = sw.failed_at
         if not len(c):  # no real parameter to split (dynamic elements only)
-            return _Proof(False, boxes, solves, None, note, failed_at)
+            return BoxProof(False, boxes, solves, None, note, failed_at)
         w = _box_witness(sys, c, h)
         if w is not None:
-            return _Proof(False, boxes, solves, w, "witness in a sub-box")
+            return BoxProof(False, boxes, solves, w, "witness in a sub-box")
         # split the longest side (relative to the box of the margin)
         j = int(np.argmax(h))
         m = c[j]
@@ -627,7 +631,7 @@ def _prove_box(sys: LFTData, lo: np.ndarray, hi: np.ndarray, max_boxes: int, dea
         b1[j] = m
         a2[j] = m
         stack.extend([(a2, b), (a, b1)])
-    return _Proof(True, boxes, solves, None, "")
+    return BoxProof(True, boxes, solves, None, "")
 
 
 def _checked_dyn(sys: LFTData, dw: _DynWitness, lo1: np.ndarray, hi1: np.ndarray
@@ -777,14 +781,14 @@ def robstab(model: USS | UMat, *, k_max: float = 10.0, tol: float = 0.002, max_b
         # one attempt spends at most half the time left: a factor just below the witness can be
         # slow to prove, and a smaller one tried next must still find time
         now = time.monotonic()
-        pr = _prove_box(_scale_full(sys, target), target * lo1, target * hi1, boxes_each,
+        pr = prove_box(_scale_full(sys, target), target * lo1, target * hi1, boxes_each,
                         now + 0.5 * (deadline - now), certify)
         boxes += pr.boxes
         solves += pr.solves
         if pr.witness is not None:
             d = pr.witness
             kk = _kfactor(d, lo1, hi1)
-            w2 = _local_shrink(sys, _Witness(kk, d, float(_alpha(sys, d[None])[0])), lo1, hi1)
+            w2 = _local_shrink(sys, _Witness(kk, d, float(spectral_abscissa(sys, d[None])[0])), lo1, hi1)
             if w2.k < upper:
                 wit, upper, dwit = w2, w2.k, None
             target = min(target, upper) / (1.0 + tol)
@@ -833,7 +837,7 @@ def robstab(model: USS | UMat, *, k_max: float = 10.0, tol: float = 0.002, max_b
             sens = _dyn_sensitivity(sys, dw, lo1, hi1, names, dyn)
     elif wit is not None:
         try:
-            a, g, lam = _alpha_grad(sys, wit.delta)
+            a, g, lam = spectral_abscissa_grad(sys, wit.delta)
         except np.linalg.LinAlgError:  # an exactly ill-posed witness: det(I - D Delta) = 0, a pole at infinity
             g, lam = np.zeros(len(names)), complex(math.inf, 0.0)
             notes.append("the witness is exactly ill-posed (a pole at infinity): no sensitivity")
@@ -850,208 +854,3 @@ def robstab(model: USS | UMat, *, k_max: float = 10.0, tol: float = 0.002, max_b
                 sens = {n: 100.0 * float(g[j] * wit.delta[j]) / den for j, n in enumerate(names)}
     return StabilityMargin(lower, upper, crit, wv, lam_w, sens, names + dyn, boxes, solves, time.monotonic() - t0,
                            tuple(notes), dynamic=dyn, lti_witness=ltiw)
-
-
-@one_blas_thread
-def worst_decay(model: USS | UMat, *, k: float = 1.0, rtol: float = 1e-3, time_limit: float = 60.0
-                ) -> tuple[float, float, Mapping[str, float]]:
-    """The worst-case decay over the box at factor ``k``: ``(proved, witnessed, witness)``.
-
-    ``proved``: every member has all eigenvalues with ``Re < proved`` (the robust stability margin
-    of ``A - proved I`` is at least ``k``, :func:`robstab` with ``shift``); ``witnessed``: the
-    largest real part at ``witness``, a member of the box (local maximization from the vertices
-    and Sobol' points of the box).  ``witnessed <= max Re <= proved``; a bisection on the shift
-    narrows the gap to ``rtol`` of the larger magnitude.
-
-    Parameters
-    ----------
-    model : USS or UMat
-        The uncertain model (its state matrix is analysed).
-    k : float
-        Scaling of the declared ranges about the nominal.
-    rtol : float
-        Relative width at which the bisection stops.
-    time_limit : float
-        [s]; past it no further shift is proved (the last proved one is returned).
-
-    Returns
-    -------
-    tuple of (float, float, mapping of str to float)
-        ``(proved, witnessed, witness)``, rates in 1/s.
-    """
-    t0 = time.monotonic()
-    sys, params = lft_data(model)
-    names = sys.names
-    lo1 = np.array([params[n].delta_range[0] for n in names]) * k
-    hi1 = np.array([params[n].delta_range[1] for n in names]) * k
-    pts = _directions(len(names), lo1, hi1, 64)
-    al = _alpha(sys, pts)
-    d0 = pts[int(np.argmax(al))]
-
-    def f(d: np.ndarray) -> tuple[float, np.ndarray]:
-        a, g, _ = _alpha_grad(sys, d)
-        return -a, -g
-
-    r = minimize(f, d0, jac=True, method="L-BFGS-B", bounds=list(zip(lo1, hi1, strict=True)))
-    d1 = np.clip(r.x, lo1, hi1)
-    a1 = float(_alpha(sys, d1[None])[0])
-    wd, best = (d1, a1) if a1 >= float(al.max()) else (d0, float(al.max()))
-    witness = {n: params[n].value(float(x)) for n, x in zip(names, wd, strict=True)}
-
-    def proved(sigma: float) -> bool:
-        if time.monotonic() - t0 > time_limit:
-            return False
-        shifted, _ = lft_data(model, sigma)
-        if float(np.linalg.eigvals(shifted.A).real.max()) >= 0.0:
-            return False
-        return _prove_box(shifted, lo1, hi1, 64, t0 + time_limit).proved
-
-    gap = max(abs(best), 1e-3)
-    lo_s, hi_s = best, best + 0.05 * gap
-    while not proved(hi_s):
-        lo_s, hi_s = hi_s, hi_s + 2.0 * (hi_s - lo_s)
-        if time.monotonic() - t0 > time_limit:
-            return math.inf, best, witness
-    while hi_s - lo_s > rtol * max(abs(hi_s), abs(lo_s), 1e-9) and time.monotonic() - t0 < time_limit:
-        mid = 0.5 * (lo_s + hi_s)
-        if proved(mid):
-            hi_s = mid
-        else:
-            lo_s = mid
-    return hi_s, best, witness
-
-
-def damping_cone(model: USS | UMat, zeta: float) -> UMat:
-    """The real ``2n`` matrix whose stability means every eigenvalue of ``A`` has damping ratio ``> zeta``.
-
-    With ``theta = arcsin(zeta)``, ``[[cos(theta) A, -sin(theta) A], [sin(theta) A, cos(theta) A]]``
-    has the eigenvalues ``exp(+-j theta) lambda`` of ``A``: all in the open left half-plane iff
-    every ``lambda`` lies in the sector ``|arg(-lambda)| < pi/2 - theta``, i.e. ``zeta(lambda) > zeta``
-    (real ``lambda < 0`` included).  ``robstab(damping_cone(model, zeta))`` is then the margin of
-    the damping requirement (Gutman & Jury's rotation; each parameter occurs twice as often).
-    """
-    if not (0.0 <= zeta < 1.0):
-        raise InputError("zeta must lie in [0, 1)", key="zeta", value=zeta)
-    A = model.lft() if isinstance(model, USS) else model
-    dyn = [n for n, p in getattr(A, "params", {}).items() if is_dynamic(p)]
-    if dyn:  # the cone is a statement about a real state matrix
-        raise InputError("this analysis takes real parameters only (robstab handles dynamic elements)",
-                         key=dyn[0], value=A.params[dyn[0]])
-    th = math.asin(zeta)
-    c, s = math.cos(th), math.sin(th)
-    out = block([[c * A, -s * A], [s * A, c * A]])
-    assert isinstance(out, UMat)
-    return out
-
-
-@dataclass(frozen=True)
-class ModeDamping:
-    """Worst-case damping ratio of one mode (e.g. the Dutch roll) over a box: a bracket.
-
-    Attributes
-    ----------
-    proved : float
-        Every eigenvalue of every member has damping ratio ``> proved`` (:func:`damping_cone` at
-        ``proved`` has margin ``>= k``): a proof, for every mode together, hence for this one.
-    witnessed : float
-        The mode's damping ratio at ``witness`` (a member of the box), tracked from its nominal
-        eigenvalue: ``proved <= worst-case damping of the mode <= witnessed``.
-    witness : dict of str to float
-    eigenvalue : complex
-        The mode's eigenvalue at the witness.
-    nominal : complex
-        The mode's nominal eigenvalue.
-    note : str
-        When another mode is less damped than this one, ``proved`` is that mode's bound, and the
-        bracket is wide: the note says so.
-    """
-
-    proved: float
-    witnessed: float
-    witness: Mapping[str, float]
-    eigenvalue: complex
-    nominal: complex
-    note: str = ""
-
-
-def _zeta(lam: complex) -> float:
-    return float(-lam.real / abs(lam)) if abs(lam) > 0 else 1.0
-
-
-def _tracked(sys: LFTData, d: np.ndarray, lam0: complex, steps: int = 8) -> complex:
-    """The eigenvalue continued from ``lam0`` (nominal) along the segment 0 -> ``d`` (nearest at each step)."""
-    lam = lam0
-    for t in np.linspace(0.0, 1.0, steps + 1)[1:]:
-        ev = np.linalg.eigvals(sys.state_matrix(t * d))
-        ev = ev[ev.imag >= 0] if lam.imag >= 0 else ev
-        lam = complex(ev[int(np.argmin(np.abs(ev - lam)))])
-    return lam
-
-
-@one_blas_thread
-def worst_mode_damping(model: USS | UMat, near: complex, *, k: float = 1.0, rtol: float = 0.01,
-                       time_limit: float = 60.0) -> ModeDamping:
-    """Worst-case damping ratio of the mode nearest ``near`` at the nominal (e.g. the Dutch roll).
-
-    Parameters
-    ----------
-    model : USS or UMat
-    near : complex
-        Where the mode is at the nominal (its eigenvalue, or close to it).
-    k : float
-        Factor of the declared ranges (1: the declared box).
-    rtol : float
-        Relative width at which the bisection of the proved bound stops.
-    time_limit : float
-        Seconds for the whole bracket.
-
-    Returns
-    -------
-    ModeDamping
-        ``witnessed``: the smallest damping of the tracked mode found by a search over the
-        vertices and Sobol' points of the box and a local minimization (L-BFGS-B, finite
-        differences), each point's eigenvalue continued from the nominal (no mode swap); ``proved``:
-        the largest ``zeta`` with ``robstab(damping_cone(model, zeta)).lower >= k`` (bisection), valid
-        for every mode, so a lower bound of this one's worst case.
-    """
-    t0 = time.monotonic()
-    sys, params = lft_data(model)
-    names = sys.names
-    ev0 = np.linalg.eigvals(sys.state_matrix(np.zeros(len(names))))
-    lam0 = complex(ev0[int(np.argmin(np.abs(ev0 - complex(near))))])
-    if lam0.imag < 0:
-        lam0 = lam0.conjugate()
-    lo1 = np.array([params[n].delta_range[0] for n in names]) * k
-    hi1 = np.array([params[n].delta_range[1] for n in names]) * k
-    pts = _directions(len(names), lo1, hi1, 64)
-    z = np.array([_zeta(_tracked(sys, d, lam0)) for d in pts])
-    d0 = pts[int(np.argmin(z))]
-    r = minimize(lambda d: _zeta(_tracked(sys, np.clip(d, lo1, hi1), lam0)), d0, method="L-BFGS-B",
-                 bounds=list(zip(lo1, hi1, strict=True)), options={"maxiter": 60})
-    d1 = np.clip(r.x, lo1, hi1)
-    wd = d1 if _zeta(_tracked(sys, d1, lam0)) <= float(z.min()) else d0
-    lam_w = _tracked(sys, wd, lam0)
-    zw = _zeta(lam_w)
-    witness = {n: params[n].value(float(x)) for n, x in zip(names, wd, strict=True)}
-
-    def proved(zeta: float) -> bool:
-        left = time_limit - (time.monotonic() - t0)
-        if left <= 0 or zeta <= 0.0:
-            return zeta <= 0.0 and robstab(model, k_max=k, time_limit=max(left, 1.0)).lower >= k
-        return robstab(damping_cone(model, zeta), k_max=k, time_limit=left).lower >= k
-
-    lo_z, hi_z = 0.0, zw
-    if not proved(0.0):
-        return ModeDamping(-math.inf, zw, witness, lam_w, lam0, "the box is not proved stable")
-    while hi_z - lo_z > rtol * max(hi_z, 1e-9) and time.monotonic() - t0 < time_limit:
-        mid = 0.5 * (lo_z + hi_z)
-        if proved(mid):
-            lo_z = mid
-        else:
-            hi_z = mid
-    note = ""
-    others = [e for e in ev0 if abs(e - lam0) > 1e-9 * max(1.0, abs(lam0)) and abs(e - lam0.conjugate()) > 1e-9]
-    if others and min(_zeta(complex(e)) for e in others) < _zeta(lam0):
-        note = ("another mode is less damped than this one at the nominal: the proved bound covers every "
-                "mode and may be that mode's")
-    return ModeDamping(lo_z, zw, witness, lam_w, lam0, note)
