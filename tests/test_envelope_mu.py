@@ -95,14 +95,15 @@ def scheduled_cell():
     return fam, box, piece
 
 
-def test_remainder_block_bounds_the_remainder_at_sampled_members(scheduled_cell):
+@pytest.mark.parametrize("sequential", [False, True])
+def test_remainder_block_bounds_the_remainder_at_sampled_members(scheduled_cell, sequential):
     """Oracle: at random points of a sloshing cell of designs/scheduled.toml (fill 0.25..0.35,
     dihedral 2..3 deg, the declared box), the closed loop's matrix (plain floats, the one
     assembly, in the enclosure's scaled states) minus the LFT's real part ``G0 + sum z_i L_i R_i``
     is ``Bf Theta Cf`` with ``||Theta||_2 <= 1`` (tolerance 1e-9 relative: the float rounding of
-    the sampled matrix itself)."""
+    the sampled matrix itself); for the plain and the sequential mean value forms."""
     fam, box, piece = scheduled_cell
-    enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
+    enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
     cl = cell_lft(enc)
     lft = cl.lft
     assert lft.full and cl.rho <= 1.0 + 1e-9
@@ -234,3 +235,34 @@ def test_cell_coordinates_cover_the_cell_in_exact_arithmetic():
             assert Fraction(c.centre) + Fraction(c.half_width) >= Fraction(hi)
         a, b = box.coordinate_bounds(0)
         assert Fraction(a) ** 2 <= Fraction(f[0]) and Fraction(b) ** 2 >= Fraction(f[1])
+
+
+def test_sequential_form_halves_a_bilinear_remainder_and_keeps_plain_shares():
+    """Hansen (1968): on ``f = c + a x y`` over ``|x - 1| <= hx``, ``|y - 2| <= hy`` the plain mean
+    value form's remainder is ``2 |a| hx hy`` (each slope carries the other's width), the
+    sequential form's ``|a| hx hy`` (exact: the range of ``a (x - 1) (y - 2)``), up to the
+    outward rounding (1e-12 relative); the remainder shares the split rule reads stay the plain
+    form's.  A second, affine coordinate ``t`` adds no remainder in either form."""
+    a, hx, hy, ht = 3.0, 0.25, 0.5, 0.75
+
+    def fn(v):
+        x, y, t = v["x"], v["y"], v["t"]
+        return np.array([[a * x * y + t, 1.0], [0.0, -1.0]], dtype=object), ("u", "v")
+
+    from yawdamper.robust.enclosure import Coordinate
+
+    coords = (Coordinate("x", 1.0, hx), Coordinate("y", 2.0, hy), Coordinate("t", 0.0, ht))
+    plain = enclose(fn, coords)
+    seq = enclose(fn, coords, sequential=True)
+    r_plain = float(plain.remainder[0, 0] / plain.scale[0] * plain.scale[0])
+    r_seq = float(seq.remainder[0, 0])
+    assert r_plain == pytest.approx(2 * a * hx * hy, rel=1e-12, abs=1e-12)
+    assert r_seq == pytest.approx(a * hx * hy, rel=1e-12, abs=1e-12)
+    np.testing.assert_allclose(seq.remainder_parts, plain.remainder_parts, rtol=1e-12)
+    # the sequential LFT still contains every member (corners and random points)
+    rng = np.random.default_rng(3)
+    for z in [*map(np.array, [(1, 1, 1), (-1, 1, -1), (1, -1, 1), (-1, -1, -1)]), *rng.uniform(-1, 1, (20, 3))]:
+        vals = {c.name: c.centre + c.half_width * zi for c, zi in zip(coords, z, strict=True)}
+        G, _ = fn(vals)
+        G = np.asarray(G, dtype=float)
+        assert np.all(np.abs(G - seq.at(z)) <= seq.remainder * (1 + 1e-12) + 1e-12)

@@ -20,6 +20,16 @@ every step is interval arithmetic with outward rounding.  The spectral norm of a
 ``Delta`` with ``|Delta| <= R`` is at most ``||R||_2 <= min(||R||_F, sqrt(||R||_1 ||R||_inf))``,
 which is the ``eps`` the LMIs of :mod:`.lmi` cover.
 
+The sequential (Hansen's mixed) form, ``sequential=True``, takes the coordinates in an order
+``o_1, ..., o_k`` and the slope of ``o_p`` over ``X_o1 x ... x X_op`` with the later coordinates
+at their centres: ``G(q) - G(c)`` is the telescoping sum of one-coordinate differences, each by
+the mean value theorem in that coordinate alone.  A bilinear interaction ``a q_i q_j`` then costs
+``|a| h_i h_j`` once (its exact range) instead of once in each slope.  The order is by decreasing
+share of the plain form (the largest gets its slope with all the others at their centres);
+coordinates of a negligible share keep their plain slopes, a superset.  On the scheduled
+design's sloshing cells the remainder norm about halves (0.055 to 0.030 on the cell of fill
+0.19..0.25, dihedral -2..-1.18 deg at ``k = 1``) for one model call per coordinate re-evaluated.
+
 States are scaled by powers of two (exact in floating point) from a balancing of the
 centre's matrix, a similarity that leaves the eigenvalues unchanged.  Constants that the
 model code computes from the plant data in double precision (dimensional derivatives, trig
@@ -28,7 +38,9 @@ of fixed angles) are covered by a relative margin of ``1e-13`` on every entry.
 References
 ----------
 Moore, Kearfott & Cloud, *Introduction to Interval Analysis*, SIAM 2009, sec. 6.4 (mean value
-form); Neumaier, *Interval Methods for Systems of Equations*, CUP 1990, ch. 2.
+form); Neumaier, *Interval Methods for Systems of Equations*, CUP 1990, ch. 2; Hansen, "On
+solving systems of equations using interval arithmetic", *Math. Comp.* 22 (1968) 374-384 (the
+sequential form).
 """
 
 from __future__ import annotations
@@ -159,6 +171,10 @@ class MatrixEnclosure:
 
 #: Relative margin on every entry for constants computed in double precision (see above).
 CONSTANT_ROUNDING = 1e-13
+#: Coordinates whose plain share is below this fraction of the largest keep their plain slopes in
+#: the sequential form (:func:`enclose`): re-evaluating them would cost a model call each for a
+#: negligible gain.
+SEQUENTIAL_FLOOR = 0.05
 
 
 def _bounds(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[np.ndarray], int]:
@@ -209,9 +225,37 @@ def norm2_bound(R: np.ndarray) -> float:
     return b * (1.0 + 1e-12 * R.size) + 1e-300  # the rounding of the sums themselves
 
 
+def _slope_share(glo: np.ndarray, ghi: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """A coordinate's slope ``mid(J) h`` and its remainder share ``rad(J) h`` (rounded up) from ``J in [glo, ghi]``."""
+    with np.errstate(invalid="ignore", over="ignore"):  # unbounded gradients: infinite share
+        gm = 0.5 * (glo + ghi)
+        gr = np.maximum(ghi - gm, gm - glo)
+    bad = ~(np.isfinite(gm) & np.isfinite(gr))
+    gm = np.where(bad, 0.0, gm)
+    gr = np.where(bad, np.inf, gr)
+    slope = gm * h
+    with np.errstate(invalid="ignore", over="ignore"):
+        share = gr * h * (1.0 + 4 * _U) + CONSTANT_ROUNDING * np.abs(slope)
+    return slope, np.where(np.isnan(share), np.inf, share)
+
+
+def _sequence(glo: list[np.ndarray], ghi: list[np.ndarray], coords: Sequence[Coordinate]) -> tuple[list[int], int]:
+    """The order of the sequential form and how many of its first coordinates to re-evaluate.
+
+    Coordinates by decreasing share ``|slope width| h`` of the plain mean value form (the first
+    gets its slope with all the others at their centres); those whose share is below
+    :data:`SEQUENTIAL_FLOOR` of the largest come last and keep their plain slopes.
+    """
+    share = [float(np.nansum(np.minimum(ghi[i] - glo[i], 1e300))) * c.half_width for i, c in enumerate(coords)]
+    order = sorted(range(len(coords)), key=lambda i: -share[i])
+    top = max(share) if share else 0.0
+    return order, sum(1 for v in share if v > SEQUENTIAL_FLOOR * top)
+
+
 def enclose(fn: Callable[[Mapping[str, Real]], tuple[np.ndarray, tuple[str, ...]]],
             coords: Sequence[Coordinate], fixed: Mapping[str, Real] | None = None,
-            scales: Sequence[np.ndarray] = ()) -> MatrixEnclosure:
+            scales: Sequence[np.ndarray] = (), sequential: bool = False,
+            order: Sequence[int] | None = None) -> MatrixEnclosure:
     """Enclose the square matrix ``fn(values) -> (G, states)`` over a cell.
 
     Parameters
@@ -226,6 +270,14 @@ def enclose(fn: Callable[[Mapping[str, Real]], tuple[np.ndarray, tuple[str, ...]
     scales : sequence of ndarray
         Candidate state scalings (powers of two) besides the balancing of the centre matrix;
         the one giving the smallest remainder norm is used.
+    sequential : bool
+        Hansen's sequential form (module docstring): one more model call per coordinate of a
+        non-negligible share.  ``remainder_parts`` stay the plain form's shares (the split rule
+        of :func:`~.bnb.split_axis` reads them: the first coordinates of the order carry no
+        interaction in the sequential form, though their width causes it).
+    order : sequence of int, optional
+        The sequential form's order (default: by decreasing plain share); every coordinate
+        listed is re-evaluated.
 
     Returns
     -------
@@ -250,6 +302,32 @@ def enclose(fn: Callable[[Mapping[str, Real]], tuple[np.ndarray, tuple[str, ...]
         raise RuntimeError("the states differ between the centre and the cell")
     _, _, glo, ghi, kk = _bounds(np.asarray(Gb, dtype=object))
     shape = lo_c.shape
+    plain_parts = None
+    if sequential and k > 1 and kk == k:
+        plain_parts = [_slope_share(glo[i], ghi[i], c.half_width)[1] for i, c in enumerate(coords)]
+        order, m = _sequence(glo, ghi, coords) if order is None else (list(order), len(order))
+        for pos, i in enumerate(order[:min(m, k - 1)]):
+            # slope of coordinate i over X_order[0..pos] with the later coordinates at their centres
+            # (the rest keep their slopes over the whole cell: a superset, as valid)
+            # (one gradient component, the others' ranges as plain intervals: a fraction of the cost)
+            svals: dict[str, Real] = dict(fixed)
+            for j, c in enumerate(coords):
+                b = bvals[c.name]
+                assert isinstance(b, Interval)
+                if j == i:
+                    svals[c.name] = Interval.variable(b.lo, b.hi, 0, 1)
+                elif j in order[:pos]:
+                    svals[c.name] = Interval(b.lo, b.hi)
+                else:
+                    svals[c.name] = Interval(c.centre, c.centre)
+            Gs, states_s = fn(svals)
+            if tuple(states_s) != tuple(states):
+                raise RuntimeError("the states differ between the centre and the cell")
+            _, _, slo, shi, ks = _bounds(np.asarray(Gs, dtype=object))
+            if ks == 1:
+                glo[i], ghi[i] = slo[0], shi[0]
+            elif ks == 0:  # no dependence on coordinate i over this box
+                glo[i], ghi[i] = np.zeros(shape), np.zeros(shape)
     if kk == 0:
         glo = [np.zeros(shape) for _ in range(k)]
         ghi = [np.zeros(shape) for _ in range(k)]
@@ -260,16 +338,7 @@ def enclose(fn: Callable[[Mapping[str, Real]], tuple[np.ndarray, tuple[str, ...]
     slopes = np.zeros((k,) + shape)
     parts = [R.copy()]
     for i, c in enumerate(coords):
-        with np.errstate(invalid="ignore", over="ignore"):  # unbounded gradients: handled below
-            gm = 0.5 * (glo[i] + ghi[i])
-            gr = np.maximum(ghi[i] - gm, gm - glo[i])
-        bad = ~(np.isfinite(gm) & np.isfinite(gr))
-        gm = np.where(bad, 0.0, gm)
-        gr = np.where(bad, np.inf, gr)
-        slopes[i] = gm * c.half_width
-        with np.errstate(invalid="ignore", over="ignore"):
-            share = gr * c.half_width * (1.0 + 4 * _U) + CONSTANT_ROUNDING * np.abs(slopes[i])
-        share = np.where(np.isnan(share), np.inf, share)
+        slopes[i], share = _slope_share(glo[i], ghi[i], c.half_width)
         parts.append(share)
         R = R + share
     best: tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
@@ -284,6 +353,8 @@ def enclose(fn: Callable[[Mapping[str, Real]], tuple[np.ndarray, tuple[str, ...]
             best = (e, t, S, G0s, slopes_s, Rs)
     assert best is not None
     eps, t, S, G0s, slopes_s, Rs = best
+    if plain_parts is not None:
+        parts = [parts[0], *plain_parts]
     pn = np.array([norm2_bound(q * S) if np.all(np.isfinite(q)) else math.inf for q in parts])
     return MatrixEnclosure(G0=G0s, slopes=slopes_s, remainder=Rs, eps=eps, coordinates=tuple(coords),
                            states=tuple(states), scale=t, remainder_parts=pn)

@@ -10,8 +10,11 @@ matrix of the cell as a member of
 
 with coordinates ``sqrt(fill)``, dihedral, the scheduled gain over the cell and the declared
 parameters (the non-affine slosh frequency and mass factors included: their curvature is in
-``R``).  This set is turned into a linear fractional representation and its stability is decided
-by the mixed-mu upper bound of :mod:`.realmu`:
+``R``), by the sequential mean value form (:data:`SEQUENTIAL`: each interaction counted once;
+on the scheduled design it halves ``R`` and proves ``k = 0.25`` over the whole envelope in 37
+cells and 21.5 s against 98 cells and 45.5 s with the plain form).  This set is turned into a
+linear fractional representation and its stability is decided by the mixed-mu upper bound of
+:mod:`.realmu`:
 
 1. **Real channels.** Each slope is factorized by an SVD, ``G_i = L_i R_i`` with rank ``r_i``
    (singular values below ``1e-10`` of the largest dropped); the factorization's residual
@@ -95,8 +98,11 @@ from .realmu import LFTData, prove_mu_below
 #: on the 747 cells the certify mode proves no cell (its GKYP LMIs fail near w = 0, as on the
 #: stiff two-cart peer), so the intervals rest on the Hamiltonian's first-order error bounds.
 CERTIFY = False
+#: Whether the cells are enclosed by the sequential mean value form (:func:`~.enclosure.enclose`);
+#: off: the plain form, the benchmark's baseline.
+SEQUENTIAL = True
 
-__all__ = ["CERTIFY", "LADDER", "CellLFT", "cell_lft", "dc_columns", "EnvelopeCell",
+__all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "CellLFT", "cell_lft", "dc_columns", "EnvelopeCell",
            "EnvelopeProof", "prove_envelope",
            "EnvelopeRobustMargin", "envelope_robust_margin"]
 
@@ -317,7 +323,7 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
         return False, "no closed-loop structure for the cell", 0, None, 0
     solves = 0
     for j, piece in enumerate(pieces):
-        enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
+        enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=SEQUENTIAL)
         if not math.isfinite(enc.eps):
             return False, "the enclosure is unbounded", solves, enc, j
         try:
