@@ -397,17 +397,19 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
             done.append(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note="out of time"))
             status = "inconclusive" if status == "certified" else status
             continue
+        # the proof first: a proved cell has no unstable member, so its sample grid need not be
+        # searched (the grid took a sixth of the time on the scheduled design)
+        ok, why, ns, enc, j = _cell_proved(family, cell, deadline, low_band=low_band)
+        solves += ns
+        if ok:
+            done.append(EnvelopeCell(cell.lower, cell.upper, "certified", depth))
+            continue
         v, lam, th, z0 = witness_search(ctx, cell)
         if v > 1e-9:
             done.append(EnvelopeCell(cell.lower, cell.upper, "violated", depth, dict(zip(cell.names, th, strict=True)),
                                      lam, "witness on the sample grid"))
             status = "violated"
             break
-        ok, why, ns, enc, j = _cell_proved(family, cell, deadline, low_band=low_band)
-        solves += ns
-        if ok:
-            done.append(EnvelopeCell(cell.lower, cell.upper, "certified", depth))
-            continue
         if depth < max_depth and enc is not None and time.monotonic() < deadline:
             piece = family.pieces(cell, small_fill=True)[j]
             ax = split_axis(cell, box, enc, piece)
