@@ -266,3 +266,37 @@ def test_sequential_form_halves_a_bilinear_remainder_and_keeps_plain_shares():
         G, _ = fn(vals)
         G = np.asarray(G, dtype=float)
         assert np.all(np.abs(G - seq.at(z)) <= seq.remainder * (1 + 1e-12) + 1e-12)
+
+
+def _stable_family(v):
+    return _osc(-0.3 + 0.2 * (v["sqrt_fill"] - 0.5) ** 2, v["N_r'"])
+
+
+def _band_family(v):
+    return _osc(0.01 - 1000.0 * (v["sqrt_fill"] - 0.643) ** 2, v["N_r'"])
+
+
+@pytest.mark.parametrize("kind", ["threads", "processes"])
+def test_cells_decided_on_an_executor_give_the_serial_proof(kind):
+    """``prove_envelope(executor=...)``: the same cells decided the same way as serially (a
+    stable family: the same certified cells; the band of the first test: refuted inside the
+    band), on a thread pool and on a spawned process pool (the task and the family pickled)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+    box = ParameterBox(("fill", "N_r'"), (0.0, 0.8), (1.0, 1.2))
+    stable = CustomFamily(_stable_family, ("x1", "x2"))
+    band = CustomFamily(_band_family, ("x1", "x2"))
+    serial = prove_envelope(stable, box, max_depth=8, time_limit=60.0)
+    ex = (ThreadPoolExecutor(2) if kind == "threads"
+          else ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")))
+    with ex:
+        par = prove_envelope(stable, box, max_depth=8, time_limit=60.0, executor=ex)
+        bad = prove_envelope(band, box, max_depth=14, time_limit=60.0, executor=ex)
+    assert par.status == serial.status == "certified"
+    key = sorted((c.lower, c.upper, c.status) for c in serial.cells)
+    assert sorted((c.lower, c.upper, c.status) for c in par.cells) == key
+    assert bad.status == "violated"
+    w = bad.witness
+    assert w is not None and w.witness is not None and 0.4094 < w.witness["fill"] < 0.4176
+    assert not any(c.status == "certified" and c.lower[0] <= 0.4176 and c.upper[0] >= 0.4094 for c in bad.cells)

@@ -43,7 +43,8 @@ def robust_margin_section(plant: Plant, design: Design, opts: ReportOptions
     if key not in design.criteria.names:
         return Section(key, ROBUST_MARGIN_TITLE, "not_available",
                        "robust_margin is not required by this design (no robust margin computed)")
-    rm = robust_margin_criterion(plant, design, time_limit=QUICK_TIME_LIMIT if opts.quick else ROBUST_MARGIN_TIME_LIMIT)
+    rm = robust_margin_criterion(plant, design, time_limit=QUICK_TIME_LIMIT if opts.quick else ROBUST_MARGIN_TIME_LIMIT,
+                                 executor=opts.executor)
     pm = rm.proof
     _, wtext = robust_margin_witness(rm)
     up = "inf" if math.isinf(pm.upper) else f"{pm.upper:.4g}"

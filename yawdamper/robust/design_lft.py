@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
@@ -276,13 +277,14 @@ class RobustMarginCriterion:
 
 @one_blas_thread
 def robust_margin_criterion(plant: Plant, design: Design, *, time_limit: float = 120.0, k_max: float = 1.5,
-                            tol: float = 0.1, max_depth: int = 10) -> RobustMarginCriterion:
+                            tol: float = 0.1, max_depth: int = 10,
+                            executor: Executor | None = None) -> RobustMarginCriterion:
     """Decide ``robust_margin`` by the proof over the whole envelope (:mod:`.envelope_mu`).
 
     Passes only when every member of the fill x dihedral envelope x the declared box of
     :data:`PROOF_PARAMETERS` is proved stable (``k = 1`` certified); fails when a witness lies
     in the declared box (``k <= 1``); otherwise (cells undecided within ``time_limit``) it is
-    inconclusive, a failure.
+    inconclusive, a failure.  ``executor``: the cells are decided on it (its workers at once).
 
     Raises
     ------
@@ -299,7 +301,7 @@ def robust_margin_criterion(plant: Plant, design: Design, *, time_limit: float =
                          file=str(design.file), key="uncertainty", value=have)
     not_covered = tuple(n for n in have if n in LINEAR_PARAMETERS and n not in names)
     pm = envelope_robust_margin(plant, design, names, k_max=k_max, tol=tol, time_limit=time_limit,
-                                max_depth=max_depth)
+                                max_depth=max_depth, executor=executor)
     status: Literal["pass", "fail", "inconclusive"]
     if pm.lower >= pm.upper:  # a witness inside a proved box: the proof is not to be trusted
         status = "inconclusive"

@@ -76,6 +76,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -83,6 +84,7 @@ import numpy as np
 
 from ..design.schema import Design
 from ..errors import InputError
+from ..parallel import executor_workers
 from ..plant import Plant
 from ..threads import one_blas_thread
 from .bnb import MapContext, envelope_boundaries, initial_cells, local_witness_search, split_axis, witness_search
@@ -355,10 +357,56 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
     return True, "", solves, None, 0
 
 
+@dataclass(frozen=True)
+class _Decision:
+    """What :func:`_decide` found on one cell: a final cell, or the axis to split it along."""
+
+    cell: EnvelopeCell | None
+    split: int | None
+    solves: int
+
+
+def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, low_band: bool) -> _Decision:
+    """One cell of :func:`prove_envelope`: proof, witness search, split or give up (picklable, for a worker).
+
+    ``time_left`` is relative (seconds from now), so that a worker of another process (or
+    machine) keeps the caller's budget.
+    """
+    deadline = time.monotonic() + time_left
+    box = ctx.root
+    family = ctx.family
+    if time_left <= 0.0:
+        return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note="out of time"), None, 0)
+    # the proof first: a proved cell has no unstable member, so its sample grid need not be
+    # searched (the grid took a sixth of the time on the scheduled design)
+    ok, why, ns, enc, j = _cell_proved(family, cell, deadline, low_band=low_band)
+    if ok:
+        return _Decision(EnvelopeCell(cell.lower, cell.upper, "certified", depth), None, ns)
+    v, lam, th, z0 = witness_search(ctx, cell)
+    if v > 1e-9:
+        return _Decision(EnvelopeCell(cell.lower, cell.upper, "violated", depth, dict(zip(cell.names, th, strict=True)),
+                                      lam, "witness on the sample grid"), None, ns)
+    if depth < ctx.max_depth and enc is not None and time.monotonic() < deadline:
+        piece = family.pieces(cell, small_fill=True)[j]
+        return _Decision(None, split_axis(cell, box, enc, piece), ns)
+    lv, llam, lth = local_witness_search(ctx, cell, z0)
+    if math.isfinite(lv) and lv > 1e-9:
+        wit = dict(zip(cell.names, lth, strict=True))
+        return _Decision(EnvelopeCell(cell.lower, cell.upper, "violated", depth, wit, llam,
+                                      "witness from the local search"), None, ns)
+    return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note=why), None, ns)
+
+
+@one_blas_thread
+def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool]) -> _Decision:
+    """:func:`_decide` of one argument tuple (the executor's task)."""
+    return _decide(*args)
+
+
 @one_blas_thread
 def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *, max_depth: int = 10,
                    time_limit: float = 120.0, initial: Sequence[ParameterBox] | None = None,
-                   n_samples: int = 3, low_band: bool = True) -> EnvelopeProof:
+                   n_samples: int = 3, low_band: bool = True, executor: Executor | None = None) -> EnvelopeProof:
     """Prove every member of ``box`` stable, or refute with a witness (see the module docstring).
 
     Parameters
@@ -378,6 +426,10 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
     low_band : bool
         Try the low-band proof of :mod:`.lowband` where the whole-axis sweep fails at ``w = 0``
         (default; off: the sweep alone, the benchmark's baseline).
+    executor : concurrent.futures.Executor, optional
+        Cells are decided on it, as many at once as it has workers (:func:`~yawdamper.parallel.executor_workers`),
+        taken depth first from the same stack as the serial proof.  Each cell is decided by the
+        same function either way; which cells the time limit leaves undecided may differ.
     """
     t0 = time.monotonic()
     deadline = t0 + time_limit
@@ -391,41 +443,40 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
     done: list[EnvelopeCell] = []
     solves = 0
     status: Status = "certified"
-    while stack:
-        cell, depth = stack.pop()
-        if time.monotonic() > deadline:
-            done.append(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note="out of time"))
-            status = "inconclusive" if status == "certified" else status
-            continue
-        # the proof first: a proved cell has no unstable member, so its sample grid need not be
-        # searched (the grid took a sixth of the time on the scheduled design)
-        ok, why, ns, enc, j = _cell_proved(family, cell, deadline, low_band=low_band)
-        solves += ns
-        if ok:
-            done.append(EnvelopeCell(cell.lower, cell.upper, "certified", depth))
-            continue
-        v, lam, th, z0 = witness_search(ctx, cell)
-        if v > 1e-9:
-            done.append(EnvelopeCell(cell.lower, cell.upper, "violated", depth, dict(zip(cell.names, th, strict=True)),
-                                     lam, "witness on the sample grid"))
-            status = "violated"
-            break
-        if depth < max_depth and enc is not None and time.monotonic() < deadline:
-            piece = family.pieces(cell, small_fill=True)[j]
-            ax = split_axis(cell, box, enc, piece)
-            a, b = cell.split(ax)
+
+    def take(cell: ParameterBox, depth: int, d: _Decision) -> None:
+        nonlocal solves, status
+        solves += d.solves
+        if d.split is not None:
+            a, b = cell.split(d.split)
             stack.extend([(b, depth + 1), (a, depth + 1)])
-            continue
-        lv, llam, lth = local_witness_search(ctx, cell, z0)
-        if math.isfinite(lv) and lv > 1e-9:
-            done.append(EnvelopeCell(cell.lower, cell.upper, "violated", depth, dict(zip(cell.names, lth, strict=True)),
-                                     llam, "witness from the local search"))
+            return
+        assert d.cell is not None
+        done.append(d.cell)
+        if d.cell.status == "violated":
             status = "violated"
-            break
-        done.append(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note=why))
-        status = "inconclusive"
-        if time.monotonic() > deadline:
-            continue
+        elif d.cell.status == "inconclusive" and status == "certified":
+            status = "inconclusive"
+
+    if executor is None:
+        while stack and status != "violated":
+            cell, depth = stack.pop()
+            take(cell, depth, _decide(ctx, cell, depth, deadline - time.monotonic(), low_band))
+    else:
+        width = max(1, executor_workers(executor))
+        running: dict[Future[_Decision], tuple[ParameterBox, int]] = {}
+        while (stack or running) and status != "violated":
+            while stack and len(running) < width:
+                cell, depth = stack.pop()
+                running[executor.submit(_decide_task, (ctx, cell, depth, deadline - time.monotonic(), low_band))] = (
+                    cell, depth)
+            finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+            for f in finished:
+                cell, depth = running.pop(f)
+                take(cell, depth, f.result())
+        for f, (cell, depth) in running.items():  # refuted: the others are not waited for
+            f.cancel()
+            stack.append((cell, depth))
     if status == "violated":
         for c, d in stack:  # not decided: the box is refuted anyway
             done.append(EnvelopeCell(c.lower, c.upper, "inconclusive", d, note="not examined (refuted elsewhere)"))
@@ -525,7 +576,8 @@ def _sensitivity(family: ClosedLoopFamily, names: Sequence[str], theta: Mapping[
 @one_blas_thread
 def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
                            k_max: float = 1.5, tol: float = 0.1, time_limit: float = 120.0,
-                           max_depth: int = 10, low_band: bool = True) -> EnvelopeRobustMargin:
+                           max_depth: int = 10, low_band: bool = True,
+                           executor: Executor | None = None) -> EnvelopeRobustMargin:
     """Bracket the declared box's stability margin over the whole fill x dihedral envelope.
 
     ``k = 1`` is decided first (half the time); when it is neither proved nor refuted the factors
@@ -533,7 +585,7 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
     the bracket is then narrowed by bisection (towards ``k_max`` when ``k = 1`` is proved) while
     time is left, to a relative width ``tol``.  Every lower bound is a
     proof over the whole envelope (:func:`prove_envelope`, ``low_band`` passed on), every upper
-    bound a witness.
+    bound a witness.  ``executor``: each box's cells are decided on it (:func:`prove_envelope`).
 
     Raises
     ------
@@ -563,7 +615,8 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
         box = base.with_parameters(scaled)
         left = deadline - time.monotonic()
         # k = 1 may take half the budget, each later factor its share of what is left
-        pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(share * left, 1.0), low_band=low_band)
+        pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(share * left, 1.0), low_band=low_band,
+                            executor=executor)
         note = ""
         w = pr.witness
         if pr.status == "violated" and w is not None and w.witness is not None:

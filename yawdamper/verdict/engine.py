@@ -100,7 +100,7 @@ def assess(plant: Plant, design: Design, *, quick: bool = False, envelope_shape:
     maps = map_evidence(plant, design, depth, executor=executor, progress=bar)
     lc, lc_points = (limit_cycle_evidence(plant, design, quick, progress=progress) if "limit_cycle" in names
                      else (None, ""))
-    rm = (robust_margin_evidence(plant, design, quick)
+    rm = (robust_margin_evidence(plant, design, quick, executor=executor)
           if "robust_margin" in names else None)
     campaign = campaign_evidence(plant, design, campaign_store, executor=executor, progress=bar)
     results = DesignResults(envelope=ev, lmi_maps=maps, limit_cycle=lc, robust_margin=rm, campaign=campaign)

@@ -181,7 +181,8 @@ def limit_cycle_evidence(plant: Plant, design: Design, quick: bool = False, *, p
     return lc, limit_cycle_description(lc, design, quick, inside)
 
 
-def robust_margin_evidence(plant: Plant, design: Design, quick: bool = False) -> RobustMarginCriterion:
+def robust_margin_evidence(plant: Plant, design: Design, quick: bool = False, *,
+                           executor: Executor | None = None) -> RobustMarginCriterion:
     """``robust_margin``: the declared box proved over the whole envelope (:mod:`yawdamper.robust.envelope_mu`).
 
     Parameters
@@ -191,13 +192,15 @@ def robust_margin_evidence(plant: Plant, design: Design, quick: bool = False) ->
     quick : bool
         The proof's time budget: :data:`ROBUST_MARGIN_QUICK_TIME_LIMIT` (else
         :data:`ROBUST_MARGIN_TIME_LIMIT`); cells left undecided make it inconclusive, a failure.
+    executor : concurrent.futures.Executor, optional
+        The proof's cells are decided on it.
 
     Returns
     -------
     RobustMarginCriterion
     """
     limit = ROBUST_MARGIN_QUICK_TIME_LIMIT if quick else ROBUST_MARGIN_TIME_LIMIT
-    return _lft.robust_margin_criterion(plant, design, time_limit=limit)
+    return _lft.robust_margin_criterion(plant, design, time_limit=limit, executor=executor)
 
 
 def campaign_evidence(plant: Plant, design: Design, store: str | None = None, *, executor: Executor | None = None,
