@@ -97,15 +97,18 @@ def main() -> None:
 
 
 def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
-    """The proof over the whole envelope (robust_margin's), with and without the low band, and a global search.
+    """The proof over the whole envelope (robust_margin's) as shipped and against its baselines, and a global search.
 
-    The baseline in the same process is the same proof with :mod:`yawdamper.robust.lowband` switched
-    off (``low_band=False``: the whole-axis sweep alone); the global search (scipy's differential evolution over the
-    fill x dihedral envelope x the declared box at ``k = 1`` and ``1.1``) is evidence about the
-    points it visits only: how close the exact margin is to 1.
+    The baselines in the same process are the same proof with the plain mean value form
+    (``sequential=False``), with :mod:`yawdamper.robust.lowband` switched off as well
+    (``low_band=False``: the whole-axis sweep alone), and, the other way, the shipped proof on
+    two worker processes (started and warmed before the clock).  The global search (scipy's
+    differential evolution over the fill x dihedral envelope x the declared box at ``k = 1`` and
+    ``1.1``) is evidence about the points it visits only: how close the exact margin is to 1.
     """
     from scipy.optimize import differential_evolution
 
+    from yawdamper.parallel import executor_from
     from yawdamper.robust import envelope_mu
     from yawdamper.robust.box import ParameterBox
     from yawdamper.robust.design_lft import PROOF_PARAMETERS
@@ -114,18 +117,28 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
 
     names = [p.name for p in design.uncertainty if p.name in PROOF_PARAMETERS]
     lows = {}
-    for label, low_band in (("low band", True), ("whole-axis only", False)):
-        t0, c0 = time.perf_counter(), time.process_time()
-        pm = envelope_mu.envelope_robust_margin(plant, design, names, time_limit=120.0, low_band=low_band)
-        t, cpu = time.perf_counter() - t0, time.process_time() - c0
-        lows[label] = pm.lower
-        _row(f"scheduled, {len(names)} params, whole env. ({label})", pm.lower, pm.upper, "none", "-",
-             pm.critical_frequency if pm.eigenvalue is not None else None, t, cpu, "")
-        print("    " + "; ".join(f"k={tr.k:g} {tr.status} ({tr.cells} cells, {tr.elapsed:.0f} s)" for tr in pm.trials))
-    base = lows["whole-axis only"]
-    print(f"    proved k: {lows['low band']:.4g} with the low band, {base:.4g} without "
-          f"(ratio {lows['low band'] / base:.3g})" if base > 0 else
-          f"    proved k: {lows['low band']:.4g} with the low band, 0 without")
+    ex = executor_from(None, 2)
+    assert ex is not None
+    list(ex.map(_warm, range(4)))
+    variants = (("shipped", True, True, None), ("plain mean value form", True, False, None),
+                ("plain form, whole-axis only", False, False, None), ("shipped, 2 workers", True, True, ex))
+    try:
+        for label, low_band, sequential, executor in variants:
+            t0, c0 = time.perf_counter(), time.process_time()
+            pm = envelope_mu.envelope_robust_margin(plant, design, names, time_limit=120.0, low_band=low_band,
+                                                    sequential=sequential, executor=executor)
+            t, cpu = time.perf_counter() - t0, time.process_time() - c0
+            lows[label] = pm.lower
+            _row(f"scheduled, {len(names)} params, whole env. ({label})", pm.lower, pm.upper, "none", "-",
+                 pm.critical_frequency if pm.eigenvalue is not None else None, t, cpu, "")
+            print("    " + "; ".join(f"k={tr.k:g} {tr.status} ({tr.cells} cells, {tr.elapsed:.1f} s)"
+                                     for tr in pm.trials))
+    finally:
+        ex.shutdown(cancel_futures=True)
+    for label in lows:
+        base = lows["plain form, whole-axis only"]
+        ratio = f"ratio {lows[label] / base:.3g}" if base > 0 else "baseline 0"
+        print(f"    proved k ({label}): {lows[label]:.4g} ({ratio} to the plain whole-axis baseline)")
     env = design.envelope
     fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
     for k in (1.0, 1.1):
@@ -142,6 +155,13 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
         at = ", ".join(f"{n} {v:.4g}" for n, v in zip(box.names, r.x, strict=True))
         dt = time.perf_counter() - t0
         print(f"    global search at k = {k:g} (evidence): largest Re {-r.fun:+.3g} 1/s in {dt:.0f} s at {at}")
+
+
+def _warm(i: int) -> int:
+    """Import the proof's modules in a worker (so that the clock does not time the imports)."""
+    import yawdamper.robust.envelope_mu  # noqa: F401
+
+    return i
 
 
 def _row(name: str, lower: float, upper: float, pub: str, ratio: str, wc: float | None, t: float, cpu: float,

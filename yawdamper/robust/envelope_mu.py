@@ -100,8 +100,8 @@ from .realmu import LFTData, prove_mu_below
 #: on the 747 cells the certify mode proves no cell (its GKYP LMIs fail near w = 0, as on the
 #: stiff two-cart peer), so the intervals rest on the Hamiltonian's first-order error bounds.
 CERTIFY = False
-#: Whether the cells are enclosed by the sequential mean value form (:func:`~.enclosure.enclose`);
-#: off: the plain form, the benchmark's baseline.
+#: The default of :func:`prove_envelope`'s ``sequential``: the cells enclosed by the sequential mean
+#: value form (:func:`~.enclosure.enclose`).
 SEQUENTIAL = True
 
 __all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "CellLFT", "cell_lft", "dc_columns", "EnvelopeCell",
@@ -110,7 +110,7 @@ __all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "CellLFT", "cell_lft", "dc_columns
 
 _U = 2.0 ** -53
 #: Factors tried upwards when ``k = 1`` is neither proved nor refuted (:func:`envelope_robust_margin`).
-LADDER = (0.125, 0.25, 0.5, 0.75)
+LADDER = (0.125, 0.25, 0.375, 0.5, 0.75)
 _RANK_RTOL = 1e-10
 _WEIGHT_FLOOR = 1e-3
 
@@ -317,7 +317,7 @@ class EnvelopeProof:
 
 
 def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, deadline: float,
-                 certify: bool = CERTIFY, low_band: bool = True
+                 certify: bool = CERTIFY, low_band: bool = True, sequential: bool = SEQUENTIAL
                  ) -> tuple[bool, str, int, MatrixEnclosure | None, int]:
     """Every structure of the cell proved?  ``(proved, why, solves, enclosure that failed, piece index)``."""
     pieces = family.pieces(box, small_fill=True)
@@ -325,7 +325,7 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
         return False, "no closed-loop structure for the cell", 0, None, 0
     solves = 0
     for j, piece in enumerate(pieces):
-        enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=SEQUENTIAL)
+        enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
         if not math.isfinite(enc.eps):
             return False, "the enclosure is unbounded", solves, enc, j
         try:
@@ -366,7 +366,8 @@ class _Decision:
     solves: int
 
 
-def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, low_band: bool) -> _Decision:
+def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, low_band: bool,
+            sequential: bool) -> _Decision:
     """One cell of :func:`prove_envelope`: proof, witness search, split or give up (picklable, for a worker).
 
     ``time_left`` is relative (seconds from now), so that a worker of another process (or
@@ -379,7 +380,7 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note="out of time"), None, 0)
     # the proof first: a proved cell has no unstable member, so its sample grid need not be
     # searched (the grid took a sixth of the time on the scheduled design)
-    ok, why, ns, enc, j = _cell_proved(family, cell, deadline, low_band=low_band)
+    ok, why, ns, enc, j = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential)
     if ok:
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "certified", depth), None, ns)
     v, lam, th, z0 = witness_search(ctx, cell)
@@ -398,7 +399,7 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
 
 
 @one_blas_thread
-def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool]) -> _Decision:
+def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool, bool]) -> _Decision:
     """:func:`_decide` of one argument tuple (the executor's task)."""
     return _decide(*args)
 
@@ -406,7 +407,8 @@ def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool]) -> _De
 @one_blas_thread
 def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *, max_depth: int = 10,
                    time_limit: float = 120.0, initial: Sequence[ParameterBox] | None = None,
-                   n_samples: int = 3, low_band: bool = True, executor: Executor | None = None) -> EnvelopeProof:
+                   n_samples: int = 3, low_band: bool = True, executor: Executor | None = None,
+                   sequential: bool = SEQUENTIAL) -> EnvelopeProof:
     """Prove every member of ``box`` stable, or refute with a witness (see the module docstring).
 
     Parameters
@@ -426,6 +428,9 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
     low_band : bool
         Try the low-band proof of :mod:`.lowband` where the whole-axis sweep fails at ``w = 0``
         (default; off: the sweep alone, the benchmark's baseline).
+    sequential : bool
+        Enclose the cells by the sequential mean value form (default :data:`SEQUENTIAL`; off:
+        the plain form, the benchmark's baseline).
     executor : concurrent.futures.Executor, optional
         Cells are decided on it, as many at once as it has workers (:func:`~yawdamper.parallel.executor_workers`),
         taken depth first from the same stack as the serial proof.  Each cell is decided by the
@@ -461,15 +466,15 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
     if executor is None:
         while stack and status != "violated":
             cell, depth = stack.pop()
-            take(cell, depth, _decide(ctx, cell, depth, deadline - time.monotonic(), low_band))
+            take(cell, depth, _decide(ctx, cell, depth, deadline - time.monotonic(), low_band, sequential))
     else:
         width = max(1, executor_workers(executor))
         running: dict[Future[_Decision], tuple[ParameterBox, int]] = {}
         while (stack or running) and status != "violated":
             while stack and len(running) < width:
                 cell, depth = stack.pop()
-                running[executor.submit(_decide_task, (ctx, cell, depth, deadline - time.monotonic(), low_band))] = (
-                    cell, depth)
+                task = (ctx, cell, depth, deadline - time.monotonic(), low_band, sequential)
+                running[executor.submit(_decide_task, task)] = (cell, depth)
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for f in finished:
                 cell, depth = running.pop(f)
@@ -577,7 +582,7 @@ def _sensitivity(family: ClosedLoopFamily, names: Sequence[str], theta: Mapping[
 def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
                            k_max: float = 1.5, tol: float = 0.1, time_limit: float = 120.0,
                            max_depth: int = 10, low_band: bool = True,
-                           executor: Executor | None = None) -> EnvelopeRobustMargin:
+                           executor: Executor | None = None, sequential: bool = SEQUENTIAL) -> EnvelopeRobustMargin:
     """Bracket the declared box's stability margin over the whole fill x dihedral envelope.
 
     ``k = 1`` is decided first (half the time); when it is neither proved nor refuted the factors
@@ -585,7 +590,8 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
     the bracket is then narrowed by bisection (towards ``k_max`` when ``k = 1`` is proved) while
     time is left, to a relative width ``tol``.  Every lower bound is a
     proof over the whole envelope (:func:`prove_envelope`, ``low_band`` passed on), every upper
-    bound a witness.  ``executor``: each box's cells are decided on it (:func:`prove_envelope`).
+    bound a witness.  ``executor``: each box's cells are decided on it; ``low_band`` and
+    ``sequential`` are passed on (:func:`prove_envelope`).
 
     Raises
     ------
@@ -616,7 +622,7 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
         left = deadline - time.monotonic()
         # k = 1 may take half the budget, each later factor its share of what is left
         pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(share * left, 1.0), low_band=low_band,
-                            executor=executor)
+                            executor=executor, sequential=sequential)
         note = ""
         w = pr.witness
         if pr.status == "violated" and w is not None and w.witness is not None:
