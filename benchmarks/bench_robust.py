@@ -117,6 +117,7 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
 
     names = [p.name for p in design.uncertainty if p.name in PROOF_PARAMETERS]
     lows = {}
+    quarter: dict[str, float] = {}  # seconds to prove k = 1/4, where proved
     ex = executor_from(None, 2)
     assert ex is not None
     list(ex.map(_warm, range(4)))
@@ -129,6 +130,9 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
                                                     sequential=sequential, executor=executor)
             t, cpu = time.perf_counter() - t0, time.process_time() - c0
             lows[label] = pm.lower
+            for tr in pm.trials:
+                if tr.k == 0.25 and tr.status == "certified":
+                    quarter[label] = tr.elapsed
             _row(f"scheduled, {len(names)} params, whole env. ({label})", pm.lower, pm.upper, "none", "-",
                  pm.critical_frequency if pm.eigenvalue is not None else None, t, cpu, "")
             print("    " + "; ".join(f"k={tr.k:g} {tr.status} ({tr.cells} cells, {tr.elapsed:.1f} s)"
@@ -139,6 +143,10 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
         base = lows["plain form, whole-axis only"]
         ratio = f"ratio {lows[label] / base:.3g}" if base > 0 else "baseline 0"
         print(f"    proved k ({label}): {lows[label]:.4g} ({ratio} to the plain whole-axis baseline)")
+    ref = quarter.get("plain mean value form")
+    for label, t in quarter.items():
+        speed = f", {ref / t:.2f}x the plain form's speed" if ref else ""
+        print(f"    k = 1/4 proved in {t:.1f} s ({label}){speed}")
     env = design.envelope
     fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
     for k in (1.0, 1.1):
