@@ -300,3 +300,29 @@ def test_cells_decided_on_an_executor_give_the_serial_proof(kind):
     w = bad.witness
     assert w is not None and w.witness is not None and 0.4094 < w.witness["fill"] < 0.4176
     assert not any(c.status == "certified" and c.lower[0] <= 0.4176 and c.upper[0] >= 0.4094 for c in bad.cells)
+
+
+def _ray_family(v):
+    # Re = -0.05 + 0.5 (1 - N_r'): unstable for N_r' < 0.9, i.e. beyond k = 0.5 of the declared -0.2
+    return _osc(-0.05 + 0.5 * (1.0 - v["N_r'"]) + 0.0 * v["sqrt_fill"], 1.0)
+
+
+def test_global_witness_finds_the_least_destabilizing_factor_along_its_ray():
+    """Closed form: ``N_r'`` declared 1 +- 0.2 and ``Re = -0.05 + 0.5 (1 - N_r')`` is unstable exactly
+    beyond ``k = 0.5`` (with the fill irrelevant); the search from the box at ``k = 1.5`` returns a
+    witness with ``Re > 0`` at ``k`` within 1e-6 of 0.5 (30 bisections of the ray) and its
+    complex eigenvalue; a family stable on the whole box gives None.  Evidence of points: the
+    witness is re-evaluated on the plain-float family."""
+    from yawdamper.robust.envelope_mu import global_witness
+    from yawdamper.robust.margin import box_distance
+
+    ranges = {"N_r'": (1.0, 0.8, 1.2)}
+    base = ParameterBox(("fill",), (0.0,), (1.0,))
+    fam = CustomFamily(_ray_family, ("x1", "x2"))
+    w = global_witness(fam, base, ranges, 1.5, 20.0)
+    assert w is not None
+    point, eig = w
+    assert box_distance(ranges, point) == pytest.approx(0.5, abs=1e-6)
+    A, _ = fam.point(("fill", "N_r'"), (point["fill"], point["N_r'"]))
+    assert np.linalg.eigvals(A).real.max() > 0 and eig.real > 0 and abs(eig.imag) == pytest.approx(1.0)
+    assert global_witness(CustomFamily(_stable_family, ("x1", "x2")), base, ranges, 1.5, 5.0) is None

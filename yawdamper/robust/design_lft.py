@@ -324,6 +324,7 @@ def robust_margin_criterion(plant: Plant, design: Design, *, time_limit: float =
         scope = (f"refuted: a member of the declared box of {what} is unstable (witness at k = {pm.upper:.3g}: "
                  f"{where}){excl}")
     else:
+        above = (f" (a witness at k = {pm.upper:.3g} bounds the margin above)" if math.isfinite(pm.upper) else "")
         scope = (f"inconclusive: the whole envelope is proved only up to k = {pm.lower:.3g} < 1 and no witness "
-                 f"was found at k <= 1 within {time_limit:.0f} s; counts as a failure{excl}")
+                 f"was found at k <= 1 within {time_limit:.0f} s{above}; counts as a failure{excl}")
     return RobustMarginCriterion(status, pm, names, not_covered, time_limit, scope)

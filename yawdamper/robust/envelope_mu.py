@@ -59,7 +59,9 @@ linear fractional representation and its stability is decided by the mixed-mu up
    a damping ratio floored at 0; a declared box that would need clipping at ``k <= 1`` is never
    reported proved), the envelope kept at full range; the bracket is ``[lower
    proved, upper witnessed]`` as :func:`~.robstab.robstab`'s.  ``k = 1`` is tried first; when it is
-   neither proved nor refuted, :data:`LADDER` upwards, each factor with all the time left.
+   neither proved nor refuted, :data:`LADDER` upwards, each factor with all the time left, and at
+   the end a global search for a witness (:func:`global_witness`, differential evolution: evidence
+   of points, the bracket's upper side).
 
 What is proved and what is not: the nominal of every cell's LFT is proved Hurwitz by a re-checked
 certificate (:func:`~.kyp.hurwitz_certificate`); the enclosure is interval arithmetic with its
@@ -104,11 +106,14 @@ CERTIFY = False
 #: value form (:func:`~.enclosure.enclose`).
 SEQUENTIAL = True
 
-__all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "CellLFT", "cell_lft", "dc_columns", "EnvelopeCell",
+__all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "GLOBAL_SEARCH_SHARE", "global_witness", "CellLFT", "cell_lft",
+           "dc_columns", "EnvelopeCell",
            "EnvelopeProof", "prove_envelope",
            "EnvelopeRobustMargin", "envelope_robust_margin"]
 
 _U = 2.0 ** -53
+#: Share of :func:`envelope_robust_margin`'s time for its global witness search when ``k = 1`` is undecided.
+GLOBAL_SEARCH_SHARE = 0.15
 #: Factors tried upwards when ``k = 1`` is neither proved nor refuted (:func:`envelope_robust_margin`).
 LADDER = (0.125, 0.25, 0.375, 0.5, 0.75)
 _RANK_RTOL = 1e-10
@@ -578,6 +583,81 @@ def _sensitivity(family: ClosedLoopFamily, names: Sequence[str], theta: Mapping[
     return {n: 100.0 * c / tot for n, c in contrib.items()}
 
 
+def global_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
+                   ranges: Mapping[str, tuple[float, float, float]],
+                   k: float, time_limit: float, seed: int = 1) -> tuple[dict[str, float], complex] | None:
+    """An unstable point of the envelope x the declared box scaled by ``k``, as near the nominal as found.
+
+    Differential evolution (scipy, seeded; Storn & Price 1997) maximizes the largest real part of
+    the closed loop (:meth:`~.family.ClosedLoopFamily.point`, the one assembly) over the box and
+    stops at the first point with ``Re > 1e-9``.  From there the declared parameters are bisected
+    towards their nominals (fill and dihedral kept) to the least unstable multiple of the
+    deviation; the search is then repeated in the box of that point's ``k``
+    (:func:`~.margin.box_distance`) shrunk by 0.1 %, until a search finds nothing or
+    ``time_limit`` s are spent.  Evidence of points only: the upper side of a bracket, never a
+    proof.  None when no unstable point is found.
+    """
+    t_end = time.monotonic() + max(time_limit, 0.0)
+    found: tuple[dict[str, float], complex] | None = None
+    while time.monotonic() < t_end:
+        w = _unstable_point(family, base, ranges, k, t_end, seed)
+        if w is None:
+            break
+        kw = box_distance(ranges, w[0])
+        if found is not None and kw >= box_distance(ranges, found[0]):
+            break
+        found, k = w, 0.999 * kw
+    return found
+
+
+def _unstable_point(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
+                    ranges: Mapping[str, tuple[float, float, float]],
+                    k: float, t_end: float, seed: int) -> tuple[dict[str, float], complex] | None:
+    """One search of :func:`global_witness`: the first unstable point found in the box at ``k``, moved along its ray."""
+    from scipy.optimize import differential_evolution
+
+    scaled, _ = scaled_ranges(dict(ranges), k)
+    box = base.with_parameters(scaled)
+    names = box.names
+    best_a, best_x, best_e = -math.inf, np.zeros(len(names)), 0j
+
+    def alpha(x: np.ndarray) -> tuple[float, complex]:
+        A, _ = family.point(names, tuple(float(v) for v in x))
+        ev = np.linalg.eigvals(A)
+        i = int(np.argmax(ev.real))
+        return float(ev[i].real), complex(ev[i])
+
+    def f(x: np.ndarray) -> float:
+        nonlocal best_a, best_x, best_e
+        a, e = alpha(x)
+        if a > best_a:
+            best_a, best_x, best_e = a, np.array(x, dtype=float), e
+        return -a
+
+    def stop(intermediate_result: object) -> bool:
+        return best_a > 1e-9 or time.monotonic() > t_end
+
+    try:
+        differential_evolution(f, list(zip(box.lower, box.upper, strict=True)), maxiter=200, popsize=10,
+                               seed=seed, tol=0.0, polish=False, callback=stop)
+    except (ValueError, np.linalg.LinAlgError):
+        pass
+    if not best_a > 1e-9:
+        return None
+    x0 = best_x
+    nominal = np.array([ranges[n][0] if n in ranges else float(x0[i]) for i, n in enumerate(names)])
+    lo, hi, e_hi = 0.0, 1.0, best_e
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        a, e = alpha(nominal + mid * (x0 - nominal))
+        if a > 1e-9:
+            hi, e_hi = mid, e
+        else:
+            lo = mid
+    x = nominal + hi * (x0 - nominal)
+    return dict(zip(names, (float(v) for v in x), strict=True)), e_hi
+
+
 @one_blas_thread
 def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
                            k_max: float = 1.5, tol: float = 0.1, time_limit: float = 120.0,
@@ -588,7 +668,9 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
     ``k = 1`` is decided first (half the time); when it is neither proved nor refuted the factors
     of :data:`LADDER` are tried upwards, each with all the time left, up to the first not proved;
     the bracket is then narrowed by bisection (towards ``k_max`` when ``k = 1`` is proved) while
-    time is left, to a relative width ``tol``.  Every lower bound is a
+    time is left, to a relative width ``tol``.  When ``k = 1`` was undecided, those proofs leave
+    :data:`GLOBAL_SEARCH_SHARE` of the time to a global search for a witness in the box at
+    ``k_max`` (:func:`global_witness`), the bracket's upper side.  Every lower bound is a
     proof over the whole envelope (:func:`prove_envelope`, ``low_band`` passed on), every upper
     bound a witness.  ``executor``: each box's cells are decided on it; ``low_band`` and
     ``sequential`` are passed on (:func:`prove_envelope`).
@@ -619,7 +701,7 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
             trials.append(MarginTrial(k, "inconclusive", 0, 0.0, f"declared range clipped: {', '.join(clipped)}"))
             return "inconclusive"
         box = base.with_parameters(scaled)
-        left = deadline - time.monotonic()
+        left = end - time.monotonic()
         # k = 1 may take half the budget, each later factor its share of what is left
         pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(share * left, 1.0), low_band=low_band,
                             executor=executor, sequential=sequential)
@@ -633,22 +715,27 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
         trials.append(MarginTrial(k, pr.status, len(pr.cells), pr.elapsed, note))
         return pr.status
 
+    end = deadline
     s1 = run(1.0)
     hi = k_max if s1 == "certified" else min(1.0, upper)
+    search = s1 == "inconclusive" and math.isinf(upper)
+    if search:
+        # the proofs below leave GLOBAL_SEARCH_SHARE of the time to the witness search at the end
+        end = deadline - GLOBAL_SEARCH_SHARE * time_limit
     if s1 == "certified":
         lower = 1.0
-    elif math.isinf(upper):
-        # k = 1 undecided and no witness: climb from a small box (cheap proofs first, each with all
+    elif upper > 1.0:
+        # k = 1 undecided, no witness in it: climb from a small box (cheap proofs first, each with all
         # the time left) so that the time ends on the largest box proved, not on halved budgets
         for k in LADDER:
-            if time.monotonic() > deadline - 1.0 or k >= hi:
+            if time.monotonic() > end - 1.0 or k >= hi:
                 break
             s = run(k, share=1.0)
             if s != "certified":
                 hi = min(hi, k)
                 break
             lower = k
-    while time.monotonic() < deadline - 1.0:
+    while time.monotonic() < end - 1.0:
         top = min(hi, upper)
         if top - lower <= tol * max(top, 1e-9) and math.isfinite(top):
             break
@@ -662,6 +749,18 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
                 break
         else:
             hi = k
+    if search and time.monotonic() < deadline - 1.0:
+        # the bracket's upper side: a global search of the box at k_max for an unstable point
+        # (evidence of points, a witness when unstable), moved towards the nominal
+        t1 = time.monotonic()
+        gw = global_witness(fam, base, ranges, k_max, deadline - t1 - 0.5)
+        if gw is not None and box_distance(ranges, gw[0]) < upper:
+            upper, wit, lam = box_distance(ranges, gw[0]), gw[0], gw[1]
+            trials.append(MarginTrial(k_max, "violated", 0, time.monotonic() - t1,
+                                      f"witness at k = {upper:.4g} (global search, differential evolution)"))
+        else:
+            trials.append(MarginTrial(k_max, "inconclusive", 0, time.monotonic() - t1,
+                                      "global search: no unstable point found"))
     sens = _sensitivity(fam, tuple(wit), wit, ranges) if wit is not None else {}
     stmt = (f"every member of the fill x dihedral envelope x the declared box scaled by {lower:.4g} is proved "
             f"stable (interval enclosure per cell, remainder as a complex full block, mixed mu < 1 on the whole "
