@@ -92,7 +92,7 @@ from ..threads import one_blas_thread
 from .bnb import MapContext, envelope_boundaries, initial_cells, local_witness_search, split_axis, witness_search
 from .box import ParameterBox
 from .enclosure import MatrixEnclosure, enclose, norm2_bound
-from .family import ClosedLoopFamily, CustomFamily
+from .family import CellPiece, ClosedLoopFamily, CustomFamily
 from .kyp import hurwitz_certificate
 from .lowband import prove_low_band
 from .margin import box_distance, declared_ranges, scaled_ranges
@@ -323,22 +323,22 @@ class EnvelopeProof:
 
 def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, deadline: float,
                  certify: bool = CERTIFY, low_band: bool = True, sequential: bool = SEQUENTIAL
-                 ) -> tuple[bool, str, int, MatrixEnclosure | None, int]:
-    """Every structure of the cell proved?  ``(proved, why, solves, enclosure that failed, piece index)``."""
+                 ) -> tuple[bool, str, int, MatrixEnclosure | None, CellPiece | None]:
+    """Every structure of the cell proved?  ``(proved, why, solves, enclosure that failed, its piece)``."""
     pieces = family.pieces(box, small_fill=True)
     if not pieces:
-        return False, "no closed-loop structure for the cell", 0, None, 0
+        return False, "no closed-loop structure for the cell", 0, None, None
     solves = 0
-    for j, piece in enumerate(pieces):
+    for piece in pieces:
         enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
         if not math.isfinite(enc.eps):
-            return False, "the enclosure is unbounded", solves, enc, j
+            return False, "the enclosure is unbounded", solves, enc, piece
         try:
             cl = cell_lft(enc)
             # the nominal of the cell's LFT (its state matrix as stored) proved Hurwitz: a re-checked
             # Lyapunov matrix or the exact Routh test (kyp.hurwitz_certificate), no tolerance
             if not hurwitz_certificate(np.asarray(cl.lft.A, dtype=float)):
-                return False, "the cell centre's matrix is not proved stable", solves, enc, j
+                return False, "the cell centre's matrix is not proved stable", solves, enc, piece
             if cl.lft.q == 0:
                 continue
             # certify=True: every frequency interval carries a re-checked generalized KYP certificate
@@ -354,12 +354,12 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
                     solves += lb.solves
                     if lb.proved:
                         continue
-                    return False, f"w = 0: {sw.reason}; low band: {lb.reason}", solves, enc, j
+                    return False, f"w = 0: {sw.reason}; low band: {lb.reason}", solves, enc, piece
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
-            return False, f"numerical failure: {exc}", solves, enc, j
+            return False, f"numerical failure: {exc}", solves, enc, piece
         if not sw.proved:
-            return False, sw.reason, solves, enc, j
-    return True, "", solves, None, 0
+            return False, sw.reason, solves, enc, piece
+    return True, "", solves, None, None
 
 
 @dataclass(frozen=True)
@@ -385,15 +385,14 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note="out of time"), None, 0)
     # the proof first: a proved cell has no unstable member, so its sample grid need not be
     # searched (the grid took a sixth of the time on the scheduled design)
-    ok, why, ns, enc, j = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential)
+    ok, why, ns, enc, piece = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential)
     if ok:
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "certified", depth), None, ns)
     v, lam, th, z0 = witness_search(ctx, cell)
     if v > 1e-9:
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "violated", depth, dict(zip(cell.names, th, strict=True)),
                                       lam, "witness on the sample grid"), None, ns)
-    if depth < ctx.max_depth and enc is not None and time.monotonic() < deadline:
-        piece = family.pieces(cell, small_fill=True)[j]
+    if depth < ctx.max_depth and enc is not None and piece is not None and time.monotonic() < deadline:
         return _Decision(None, split_axis(cell, box, enc, piece), ns)
     lv, llam, lth = local_witness_search(ctx, cell, z0)
     if math.isfinite(lv) and lv > 1e-9:
@@ -555,6 +554,15 @@ class EnvelopeRobustMargin:
                 f"{len(self.trials)} boxes, {self.elapsed:.1f} s")
 
 
+def _rightmost(family: ClosedLoopFamily | CustomFamily, names: Sequence[str], x: Sequence[float] | np.ndarray
+               ) -> tuple[float, complex]:
+    """The largest real part of the closed loop at a point (plain floats, the one assembly) and its eigenvalue."""
+    A, _ = family.point(names, tuple(float(v) for v in x))
+    ev = np.linalg.eigvals(A)
+    i = int(np.argmax(ev.real))
+    return float(ev[i].real), complex(ev[i])
+
+
 def _sensitivity(family: ClosedLoopFamily, names: Sequence[str], theta: Mapping[str, float],
                  ranges: Mapping[str, tuple[float, float, float]]) -> dict[str, float]:
     """``100 g_i d_i / (g . d)`` at the witness, ``g`` by central differences of the largest real part."""
@@ -562,8 +570,7 @@ def _sensitivity(family: ClosedLoopFamily, names: Sequence[str], theta: Mapping[
     base = np.array([theta[n] for n in keys])
 
     def alpha(x: np.ndarray) -> float:
-        A, _ = family.point(keys, tuple(x))
-        return float(np.linalg.eigvals(A).real.max())
+        return _rightmost(family, keys, x)[0]
 
     out: dict[str, float] = {}
     contrib = {}
@@ -621,15 +628,9 @@ def _unstable_point(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
     names = box.names
     best_a, best_x, best_e = -math.inf, np.zeros(len(names)), 0j
 
-    def alpha(x: np.ndarray) -> tuple[float, complex]:
-        A, _ = family.point(names, tuple(float(v) for v in x))
-        ev = np.linalg.eigvals(A)
-        i = int(np.argmax(ev.real))
-        return float(ev[i].real), complex(ev[i])
-
     def f(x: np.ndarray) -> float:
         nonlocal best_a, best_x, best_e
-        a, e = alpha(x)
+        a, e = _rightmost(family, names, x)
         if a > best_a:
             best_a, best_x, best_e = a, np.array(x, dtype=float), e
         return -a
@@ -649,7 +650,7 @@ def _unstable_point(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
     lo, hi, e_hi = 0.0, 1.0, best_e
     for _ in range(30):
         mid = 0.5 * (lo + hi)
-        a, e = alpha(nominal + mid * (x0 - nominal))
+        a, e = _rightmost(family, names, nominal + mid * (x0 - nominal))
         if a > 1e-9:
             hi, e_hi = mid, e
         else:
