@@ -22,7 +22,7 @@ from yawdamper.report import robust_section
 from yawdamper.report.records import ReportOptions, Section
 from yawdamper.robust.design_lft import robust_margin_criterion
 from yawdamper.robust.family import ClosedLoopFamily
-from yawdamper.verdict import DesignResults, criteria_outcomes
+from yawdamper.verdict import DesignResults, criteria_outcomes, evidence
 
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = yd.load_plant(ROOT / "plants" / "b747-100-fc2.toml")
@@ -117,7 +117,7 @@ def test_an_undecided_envelope_is_inconclusive_and_fails(design):
 def test_section_shows_bracket_witness_and_sensitivities(tmp_path, monkeypatch):
     p = _variant(tmp_path, "wide", ('"N_r\'" = { nominal = 0.0, lower = -0.2, upper = 0.2,',
                                     '"N_r\'" = { nominal = 0.0, lower = -0.9, upper = 0.9,'))
-    monkeypatch.setattr(robust_section, "QUICK_TIME_LIMIT", 10.0)
+    monkeypatch.setattr(evidence, "ROBUST_MARGIN_QUICK_TIME_LIMIT", 10.0)
     built = robust_section.robust_margin_section(PLANT, load_design(p), ReportOptions.make(quick=True))
     assert not isinstance(built, Section)
     data, objs = built

@@ -1,6 +1,7 @@
 """The ``robust_margin`` criterion in the report and the gate: its section and its outcome.
 
-The numerics are :func:`yawdamper.robust.design_lft.robust_margin_criterion` (the declared box
+The numerics are :func:`yawdamper.robust.design_lft.robust_margin_criterion`, run as the verdict
+engine's evidence (:func:`yawdamper.verdict.evidence.robust_margin_evidence`; the declared box
 proved at ``k >= 1`` over the whole fill x dihedral envelope, :mod:`yawdamper.robust.envelope_mu`);
 this module only turns its result into a report section (summary and generic tables: the bracket,
 each factor tried, the witness with its critical frequency, the parameter sensitivities); its
@@ -15,23 +16,23 @@ from typing import Any
 
 from ..design.schema import Design
 from ..plant import Plant
-from ..robust.design_lft import robust_margin_criterion
-from ..verdict.evidence import ROBUST_MARGIN_QUICK_TIME_LIMIT, ROBUST_MARGIN_TIME_LIMIT
+from ..verdict.evidence import robust_margin_evidence
 from ..verdict.outcomes import robust_margin_outcome, robust_margin_witness
 from .records import ReportOptions, Section
 
-__all__ = ["ROBUST_MARGIN_TITLE", "QUICK_TIME_LIMIT", "robust_margin_section", "robust_margin_outcome"]
+__all__ = ["ROBUST_MARGIN_TITLE", "robust_margin_section", "robust_margin_outcome"]
 
 ROBUST_MARGIN_TITLE = "Robust stability margin of the declared uncertainty (over the whole envelope)"
-#: Seconds of the proof with ``--quick`` (a full report: :data:`~yawdamper.verdict.evidence.ROBUST_MARGIN_TIME_LIMIT`).
-QUICK_TIME_LIMIT = ROBUST_MARGIN_QUICK_TIME_LIMIT
 
 
 def robust_margin_section(plant: Plant, design: Design, opts: ReportOptions
                           ) -> tuple[dict[str, Any], dict[str, Any]] | Section:
     """The section of ``robust_margin`` (computed only when the design requires it).
 
-    The proof's budget is :data:`QUICK_TIME_LIMIT` with ``--quick``, else 120 s.
+    The proof is the verdict engine's evidence (:func:`~yawdamper.verdict.evidence.robust_margin_evidence`:
+    :data:`~yawdamper.verdict.evidence.ROBUST_MARGIN_QUICK_TIME_LIMIT` with ``--quick``, else
+    :data:`~yawdamper.verdict.evidence.ROBUST_MARGIN_TIME_LIMIT`), so the report and the gate
+    decide it alike.
 
     Returns
     -------
@@ -43,8 +44,7 @@ def robust_margin_section(plant: Plant, design: Design, opts: ReportOptions
     if key not in design.criteria.names:
         return Section(key, ROBUST_MARGIN_TITLE, "not_available",
                        "robust_margin is not required by this design (no robust margin computed)")
-    rm = robust_margin_criterion(plant, design, time_limit=QUICK_TIME_LIMIT if opts.quick else ROBUST_MARGIN_TIME_LIMIT,
-                                 executor=opts.executor)
+    rm = robust_margin_evidence(plant, design, opts.quick, executor=opts.executor)
     pm = rm.proof
     _, wtext = robust_margin_witness(rm)
     up = "inf" if math.isinf(pm.upper) else f"{pm.upper:.4g}"
