@@ -8,9 +8,10 @@ cost more than they give; on the 2-core machine, at a load average of 1.8, a 31-
 its declared box scaled by 1/8 went from inconclusive after 60 s to proved in 14 s (the gain
 depends on the machine's load: on an idle machine it is small).  The entry points of those
 computations run under :func:`one_blas_thread` (``threadpoolctl``, the limit restored on
-return: a notebook's own large products keep their threads); the command line sets it for its
-whole process.  Dask's workers already start with
-one thread per BLAS (its ``distributed.nanny.pre-spawn-environ``).
+return: a notebook's own large products keep their threads); the ``yawdamper`` command sets it
+for its whole process (``design-report`` relies on those entry points, and its local workers
+start with one BLAS thread, :func:`yawdamper.parallel.executor_from`).  Dask's workers already
+start with one thread per BLAS (its ``distributed.nanny.pre-spawn-environ``).
 """
 
 from __future__ import annotations
