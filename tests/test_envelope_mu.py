@@ -10,6 +10,7 @@ Bf Theta Cf`` with ``||Theta||_2 <= 1``).
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -326,3 +327,31 @@ def test_global_witness_finds_the_least_destabilizing_factor_along_its_ray():
     A, _ = fam.point(("fill", "N_r'"), (point["fill"], point["N_r'"]))
     assert np.linalg.eigvals(A).real.max() > 0 and eig.real > 0 and abs(eig.imag) == pytest.approx(1.0)
     assert global_witness(CustomFamily(_stable_family, ("x1", "x2")), base, ranges, 1.5, 5.0) is None
+
+
+def _corner_family(v):
+    # Re = -0.3 + 0.1 (d1 + d2 + d3 + d4), d_i = (x_i - 1) / 0.2: the nearest unstable point of the
+    # declared box scaled by k is its all-upper vertex, unstable exactly beyond k = 0.75
+    d = sum((v[f"x{i}"] - 1.0) / 0.2 for i in range(1, 5))
+    return _osc(-0.3 + 0.1 * d + 0.0 * v["sqrt_fill"], 1.0)
+
+
+def test_vertex_rays_find_the_nearest_unstable_vertex():
+    """Closed form: four parameters ``1 +- 0.2`` and ``Re = -0.3 + 0.1 sum d_i`` (``d_i`` the
+    normalized deviations) put the nearest unstable point at the all-upper vertex, ``k = 0.75``.
+    A ray towards a random point of the box meets instability only where ``sum d_i > 3``, at a
+    larger ``k`` (0.75 only on the diagonal); the sensitivity-signed vertex ray of
+    :func:`~yawdamper.robust.envelope_mu._vertex_witness` finds 0.75 to 1e-5 (eight steps of
+    ``1.5 / 8`` then 20 bisections: 1.8e-7), and :func:`global_witness` keeps it."""
+    from yawdamper.robust.envelope_mu import _vertex_witness, global_witness
+    from yawdamper.robust.margin import box_distance
+
+    ranges = {f"x{i}": (1.0, 0.8, 1.2) for i in range(1, 5)}
+    base = ParameterBox(("fill",), (0.0,), (1.0,))
+    fam = CustomFamily(_corner_family, ("x1", "x2"))
+    w = _vertex_witness(fam, base, ranges, 1.5, time.monotonic() + 30.0)
+    assert w is not None
+    assert box_distance(ranges, w[0]) == pytest.approx(0.75, abs=1e-5)
+    assert all(w[0][n] > 1.0 for n in ranges) and w[1].real > 0
+    g = global_witness(fam, base, ranges, 1.5, 5.0)
+    assert g is not None and box_distance(ranges, g[0]) == pytest.approx(0.75, abs=1e-5)

@@ -60,8 +60,9 @@ linear fractional representation and its stability is decided by the mixed-mu up
    reported proved), the envelope kept at full range; the bracket is ``[lower
    proved, upper witnessed]`` as :func:`~.robstab.robstab`'s.  ``k = 1`` is tried first; when it is
    neither proved nor refuted, :data:`LADDER` upwards, each factor with all the time left, and at
-   the end a global search for a witness (:func:`global_witness`, differential evolution: evidence
-   of points, the bracket's upper side).
+   the end a global search for a witness (:func:`global_witness`: rays to the sensitivity-signed
+   vertices of the declared box, then differential evolution; evidence of points, the bracket's
+   upper side).
 
 What is proved and what is not: the nominal of every cell's LFT is proved Hurwitz by a re-checked
 certificate (:func:`~.kyp.hurwitz_certificate`); the enclosure is interval arithmetic with its
@@ -75,6 +76,7 @@ loop yet.  Nothing is sampled in a proof.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -114,6 +116,8 @@ __all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "GLOBAL_SEARCH_SHARE", "global_wit
 _U = 2.0 ** -53
 #: Share of :func:`envelope_robust_margin`'s time for its global witness search when ``k = 1`` is undecided.
 GLOBAL_SEARCH_SHARE = 0.15
+#: Fractions of each envelope coordinate's range where :func:`_vertex_witness` starts its rays.
+VERTEX_GRID = (0.125, 0.375, 0.625, 0.875)
 #: Factors tried upwards when ``k = 1`` is neither proved nor refuted (:func:`envelope_robust_margin`).
 LADDER = (0.125, 0.25, 0.375, 0.5, 0.75)
 _RANK_RTOL = 1e-10
@@ -595,17 +599,21 @@ def global_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
                    k: float, time_limit: float, seed: int = 1) -> tuple[dict[str, float], complex] | None:
     """An unstable point of the envelope x the declared box scaled by ``k``, as near the nominal as found.
 
-    Differential evolution (scipy, seeded; Storn & Price 1997) maximizes the largest real part of
-    the closed loop (:meth:`~.family.ClosedLoopFamily.point`, the one assembly) over the box and
-    stops at the first point with ``Re > 1e-9``.  From there the declared parameters are bisected
-    towards their nominals (fill and dihedral kept) to the least unstable multiple of the
-    deviation; the search is then repeated in the box of that point's ``k``
-    (:func:`~.margin.box_distance`) shrunk by 0.1 %, until a search finds nothing or
-    ``time_limit`` s are spent.  Evidence of points only: the upper side of a bracket, never a
+    First the vertex rays of :func:`_vertex_witness` (the declared parameters at a vertex of the
+    scaled box, signed by each mode's eigenvalue sensitivities, from a grid of the envelope); then,
+    in the box of the best of them, differential evolution (scipy, seeded; Storn & Price 1997)
+    maximizes the largest real part of the closed loop (:meth:`~.family.ClosedLoopFamily.point`,
+    the one assembly) over the box and stops at the first point with ``Re > 1e-9``.  From there
+    the declared parameters are bisected towards their nominals (fill and dihedral kept) to the
+    least unstable multiple of the deviation; the search is then repeated in the box of that
+    point's ``k`` (:func:`~.margin.box_distance`) shrunk by 0.1 %, until a search finds nothing
+    or ``time_limit`` s are spent.  Evidence of points only: the upper side of a bracket, never a
     proof.  None when no unstable point is found.
     """
     t_end = time.monotonic() + max(time_limit, 0.0)
-    found: tuple[dict[str, float], complex] | None = None
+    found = _vertex_witness(family, base, ranges, k, t_end)
+    if found is not None:
+        k = 0.999 * box_distance(ranges, found[0])
     while time.monotonic() < t_end:
         w = _unstable_point(family, base, ranges, k, t_end, seed)
         if w is None:
@@ -615,6 +623,130 @@ def global_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
             break
         found, k = w, 0.999 * kw
     return found
+
+
+def _vertex_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
+                    ranges: Mapping[str, tuple[float, float, float]],
+                    k_max: float, t_end: float) -> tuple[dict[str, float], complex] | None:
+    """Unstable vertices of the declared box along rays from the nominal, the nearest found.
+
+    A parameter that enters the closed loop affinely with rank one (a derivative factor, the gain
+    scatter) enters ``det(s I - A)`` affinely (``det(Y + z u v') = det Y (1 + z v' Y^-1 u)``); for
+    fixed other parameters, ``det(-A)`` on a box of them is a convex combination of its values at
+    the vertices (the argument of :mod:`.lowband`, test D), so the first real root to reach ``s =
+    0`` as the box grows does so at a vertex.  Complex pairs have no such property, but a
+    vertex signed by the first-order sensitivities of the pair's real part is the classical first
+    guess (Ferreres 1999, ch. 6: the vertex of the linearized problem).  So, at each point of a
+    :data:`VERTEX_GRID` of the envelope and for each mode of the nominal there, the parameters go
+    to the side that increases that mode's real part (``Re(w' dA v / w' v)``, left and right
+    eigenvectors, ``dA`` by central differences), and the smallest ``k`` whose vertex of that
+    sign is unstable is found along the ray (eight steps up to the best ``k`` so far, then 20
+    bisections).  The best sign pattern is improved by single flips, then its envelope point by a
+    short Nelder-Mead search.  Evidence of points only, as :func:`global_witness`; None when no
+    ray below ``k_max`` meets an unstable point.
+    """
+    from scipy.linalg import eig
+    from scipy.optimize import minimize
+
+    env = base.names
+    pnames = list(ranges)
+    names = tuple(env) + tuple(pnames)
+    nominal = [ranges[n][0] for n in pnames]
+    best_k, best_e = k_max, 0j
+    found: dict[str, float] | None = None
+
+    def vertex(e: Sequence[float], sigma: Sequence[int], k: float) -> list[float]:
+        scaled, _ = scaled_ranges(ranges, k)
+        return list(e) + [scaled[n][0] if s < 0 else (scaled[n][1] if s > 0 else q)
+                          for n, s, q in zip(pnames, sigma, nominal, strict=True)]
+
+    def ray(e: Sequence[float], sigma: Sequence[int]) -> float:
+        nonlocal best_k, found, best_e
+        cap = best_k
+        prev = 0.0
+        for j in range(1, 9):
+            kk = cap * j / 8
+            if _rightmost(family, names, vertex(e, sigma, kk))[0] > 1e-9:
+                break
+            prev = kk
+        else:
+            return math.inf
+        lo, hi = prev, kk
+        for _ in range(20):
+            mid = 0.5 * (lo + hi)
+            if _rightmost(family, names, vertex(e, sigma, mid))[0] > 1e-9:
+                hi = mid
+            else:
+                lo = mid
+        x = vertex(e, sigma, hi)
+        a, lam = _rightmost(family, names, x)
+        point = dict(zip(names, (float(v) for v in x), strict=True))
+        kw = box_distance(ranges, point)
+        if a > 1e-9 and kw < best_k:
+            best_k, found, best_e = kw, point, lam
+        return kw
+
+    def signs(e: Sequence[float]) -> list[tuple[int, ...]]:
+        x0 = list(e) + nominal
+        A0, _ = family.point(names, tuple(x0))
+        lam, wl, vr = eig(A0, left=True, right=True)
+        grads = np.zeros((len(pnames), len(lam)))
+        for i, n in enumerate(pnames):
+            q0, lo, hi = ranges[n]
+            h = 1e-6 * max(hi - lo, 1e-12)
+            xp, xm = list(x0), list(x0)
+            xp[len(env) + i] += h
+            xm[len(env) + i] -= h
+            Ap, _ = family.point(names, tuple(xp))
+            Am, _ = family.point(names, tuple(xm))
+            if Ap.shape != A0.shape or Am.shape != A0.shape:
+                continue  # the structure changes here: that parameter stays at its nominal
+            dA = (Ap - Am) / (2 * h)
+            for j in range(len(lam)):
+                den = wl[:, j].conj() @ vr[:, j]
+                if abs(den) > 0:
+                    grads[i, j] = float(np.real(wl[:, j].conj() @ dA @ vr[:, j] / den))
+        order = [j for j in np.argsort(-lam.real) if lam[j].imag >= 0]
+        out: list[tuple[int, ...]] = []
+        for j in order:
+            sg = tuple(int(np.sign(g)) for g in grads[:, j])
+            if any(sg) and sg not in out:
+                out.append(sg)
+        return out
+
+    grid = [tuple(lo + f * (hi - lo) for f in (VERTEX_GRID if hi > lo else (0.0,)))
+            for lo, hi in zip(base.lower, base.upper, strict=True)]
+    tried: list[tuple[float, tuple[float, ...], tuple[int, ...]]] = []
+    try:
+        for e in itertools.product(*grid):
+            for sg in signs(e):
+                if time.monotonic() > t_end:
+                    break
+                tried.append((ray(e, sg), e, sg))
+        if found is None:
+            return None
+        _, e, sg = min(tried)
+        improved = True
+        while improved and time.monotonic() < t_end:
+            improved = False
+            for i in range(len(sg)):
+                if time.monotonic() > t_end:
+                    break
+                flip = sg[:i] + (-sg[i] if sg[i] else 1,) + sg[i + 1:]
+                k0 = best_k
+                if ray(e, flip) < k0:
+                    sg, improved = flip, True
+
+        def g(y: np.ndarray) -> float:
+            if time.monotonic() > t_end:
+                return best_k
+            ey = [min(max(v, lo), hi) for v, lo, hi in zip(y, base.lower, base.upper, strict=True)]
+            return min(ray(ey, sg), k_max)
+
+        minimize(g, np.array(e, dtype=float), method="Nelder-Mead", options={"maxfev": 40})
+    except (ValueError, np.linalg.LinAlgError):
+        pass
+    return None if found is None else (found, best_e)
 
 
 def _unstable_point(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
@@ -758,7 +890,7 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
         if gw is not None and box_distance(ranges, gw[0]) < upper:
             upper, wit, lam = box_distance(ranges, gw[0]), gw[0], gw[1]
             trials.append(MarginTrial(k_max, "violated", 0, time.monotonic() - t1,
-                                      f"witness at k = {upper:.4g} (global search, differential evolution)"))
+                                      f"witness at k = {upper:.4g} (global search: vertex rays, then evolution)"))
         else:
             trials.append(MarginTrial(k_max, "inconclusive", 0, time.monotonic() - t1,
                                       "global search: no unstable point found"))
