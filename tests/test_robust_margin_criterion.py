@@ -144,8 +144,8 @@ def test_a_declared_range_that_would_be_clipped_is_never_proved(tmp_path):
                                        'slosh_mass_factor = { nominal = 1.0, lower = 0.0001,'))
     rm = robust_margin_criterion(PLANT, load_design(p), time_limit=3.0)
     assert rm.status != "pass" and not rm.passed
-    first = rm.proof.trials[0]
-    assert first.k == 1.0 and first.status == "inconclusive" and "clipped" in first.note
+    first = next(t for t in rm.proof.trials if t.k == 1.0)  # after the vertex rays' witness (k = 1.093)
+    assert first.status == "inconclusive" and "clipped" in first.note
 
 
 def test_a_witness_inside_a_proved_box_is_not_a_pass(monkeypatch, design):

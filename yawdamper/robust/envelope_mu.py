@@ -108,7 +108,8 @@ CERTIFY = False
 #: value form (:func:`~.enclosure.enclose`).
 SEQUENTIAL = True
 
-__all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "GLOBAL_SEARCH_SHARE", "global_witness", "CellLFT", "cell_lft",
+__all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "GLOBAL_SEARCH_SHARE", "VERTEX_SHARE", "VERTEX_GRID",
+           "global_witness", "CellLFT", "cell_lft",
            "dc_columns", "EnvelopeCell",
            "EnvelopeProof", "prove_envelope",
            "EnvelopeRobustMargin", "envelope_robust_margin"]
@@ -116,6 +117,8 @@ __all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "GLOBAL_SEARCH_SHARE", "global_wit
 _U = 2.0 ** -53
 #: Share of :func:`envelope_robust_margin`'s time for its global witness search when ``k = 1`` is undecided.
 GLOBAL_SEARCH_SHARE = 0.15
+#: Largest share of :func:`envelope_robust_margin`'s time for its vertex rays, run first.
+VERTEX_SHARE = 0.1
 #: Fractions of each envelope coordinate's range where :func:`_vertex_witness` starts its rays.
 VERTEX_GRID = (0.125, 0.375, 0.625, 0.875)
 #: Factors tried upwards when ``k = 1`` is neither proved nor refuted (:func:`envelope_robust_margin`).
@@ -596,22 +599,24 @@ def _sensitivity(family: ClosedLoopFamily, names: Sequence[str], theta: Mapping[
 
 def global_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
                    ranges: Mapping[str, tuple[float, float, float]],
-                   k: float, time_limit: float, seed: int = 1) -> tuple[dict[str, float], complex] | None:
+                   k: float, time_limit: float, seed: int = 1, vertices: bool = True
+                   ) -> tuple[dict[str, float], complex] | None:
     """An unstable point of the envelope x the declared box scaled by ``k``, as near the nominal as found.
 
-    First the vertex rays of :func:`_vertex_witness` (the declared parameters at a vertex of the
-    scaled box, signed by each mode's eigenvalue sensitivities, from a grid of the envelope); then,
-    in the box of the best of them, differential evolution (scipy, seeded; Storn & Price 1997)
-    maximizes the largest real part of the closed loop (:meth:`~.family.ClosedLoopFamily.point`,
-    the one assembly) over the box and stops at the first point with ``Re > 1e-9``.  From there
-    the declared parameters are bisected towards their nominals (fill and dihedral kept) to the
-    least unstable multiple of the deviation; the search is then repeated in the box of that
-    point's ``k`` (:func:`~.margin.box_distance`) shrunk by 0.1 %, until a search finds nothing
-    or ``time_limit`` s are spent.  Evidence of points only: the upper side of a bracket, never a
-    proof.  None when no unstable point is found.
+    First (unless ``vertices`` is False) the vertex rays of :func:`_vertex_witness` (the declared
+    parameters at a vertex of the scaled box, signed by each mode's eigenvalue sensitivities, from
+    a grid of the envelope); then, in the box of the best of them, differential evolution
+    (scipy, seeded; Storn & Price 1997) maximizes the largest real part of the closed loop
+    (:meth:`~.family.ClosedLoopFamily.point`, the one assembly) over the box and stops at the
+    first point with ``Re > 1e-9``.  From there the declared parameters are bisected towards
+    their nominals (fill and dihedral kept) to the least unstable multiple of the deviation; the
+    search is then repeated in the box of that point's ``k`` (:func:`~.margin.box_distance`)
+    shrunk by 0.1 %, until a search finds nothing or ``time_limit`` s are spent.  Evidence of
+    points only: the upper side of a bracket, never a proof.  None when no unstable point is
+    found.
     """
     t_end = time.monotonic() + max(time_limit, 0.0)
-    found = _vertex_witness(family, base, ranges, k, t_end)
+    found = _vertex_witness(family, base, ranges, k, t_end) if vertices else None
     if found is not None:
         k = 0.999 * box_distance(ranges, found[0])
     while time.monotonic() < t_end:
@@ -798,12 +803,15 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
                            executor: Executor | None = None, sequential: bool = SEQUENTIAL) -> EnvelopeRobustMargin:
     """Bracket the declared box's stability margin over the whole fill x dihedral envelope.
 
-    ``k = 1`` is decided first (half the time); when it is neither proved nor refuted the factors
+    The vertex rays of :func:`_vertex_witness` come first (at most :data:`VERTEX_SHARE` of the
+    time): a witness at ``k <= 1`` refutes the declared box without a proof.  Otherwise ``k = 1``
+    is decided first (half the time left); when it is neither proved nor refuted the factors
     of :data:`LADDER` are tried upwards, each with all the time left, up to the first not proved;
     the bracket is then narrowed by bisection (towards ``k_max`` when ``k = 1`` is proved) while
     time is left, to a relative width ``tol``.  When ``k = 1`` was undecided, those proofs leave
     :data:`GLOBAL_SEARCH_SHARE` of the time to a global search for a witness in the box at
-    ``k_max`` (:func:`global_witness`), the bracket's upper side.  Every lower bound is a
+    ``k_max`` or just inside the vertex witness (:func:`global_witness`, differential evolution),
+    the bracket's upper side.  Every lower bound is a
     proof over the whole envelope (:func:`prove_envelope`, ``low_band`` passed on), every upper
     bound a witness.  ``executor``: each box's cells are decided on it; ``low_band`` and
     ``sequential`` are passed on (:func:`prove_envelope`).
@@ -849,9 +857,17 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
         return pr.status
 
     end = deadline
-    s1 = run(1.0)
+    # the vertex rays first (seconds): a witness inside the declared box refutes k = 1 at once,
+    # and one outside it caps the factors tried
+    t1 = time.monotonic()
+    vw = _vertex_witness(fam, base, ranges, k_max, t1 + VERTEX_SHARE * time_limit)
+    if vw is not None:
+        upper, wit, lam = box_distance(ranges, vw[0]), vw[0], vw[1]
+        trials.append(MarginTrial(k_max, "violated", 0, time.monotonic() - t1,
+                                  f"witness at k = {upper:.4g} (vertex rays)"))
+    s1 = "violated" if upper <= 1.0 else run(1.0)
     hi = k_max if s1 == "certified" else min(1.0, upper)
-    search = s1 == "inconclusive" and math.isinf(upper)
+    search = s1 == "inconclusive"
     if search:
         # the proofs below leave GLOBAL_SEARCH_SHARE of the time to the witness search at the end
         end = deadline - GLOBAL_SEARCH_SHARE * time_limit
@@ -886,14 +902,15 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
         # the bracket's upper side: a global search of the box at k_max for an unstable point
         # (evidence of points, a witness when unstable), moved towards the nominal
         t1 = time.monotonic()
-        gw = global_witness(fam, base, ranges, k_max, deadline - t1 - 0.5)
+        k_gw = min(k_max, 0.999 * upper)
+        gw = global_witness(fam, base, ranges, k_gw, deadline - t1 - 0.5, vertices=False)
         if gw is not None and box_distance(ranges, gw[0]) < upper:
             upper, wit, lam = box_distance(ranges, gw[0]), gw[0], gw[1]
-            trials.append(MarginTrial(k_max, "violated", 0, time.monotonic() - t1,
-                                      f"witness at k = {upper:.4g} (global search: vertex rays, then evolution)"))
+            trials.append(MarginTrial(k_gw, "violated", 0, time.monotonic() - t1,
+                                      f"witness at k = {upper:.4g} (global search, differential evolution)"))
         else:
-            trials.append(MarginTrial(k_max, "inconclusive", 0, time.monotonic() - t1,
-                                      "global search: no unstable point found"))
+            trials.append(MarginTrial(k_gw, "inconclusive", 0, time.monotonic() - t1,
+                                      "global search (differential evolution): no nearer unstable point found"))
     sens = _sensitivity(fam, tuple(wit), wit, ranges) if wit is not None else {}
     stmt = (f"every member of the fill x dihedral envelope x the declared box scaled by {lower:.4g} is proved "
             f"stable (interval enclosure per cell, remainder as a complex full block, mixed mu < 1 on the whole "
