@@ -91,6 +91,7 @@ from ..errors import InputError
 from ..parallel import executor_workers
 from ..plant import Plant
 from ..threads import one_blas_thread
+from .aperiodic import Nonsingular, vertex_nonsingular
 from .bnb import MapContext, envelope_boundaries, initial_cells, local_witness_search, split_axis, witness_search
 from .box import ParameterBox
 from .enclosure import MatrixEnclosure, enclose, norm2_bound
@@ -112,7 +113,7 @@ __all__ = ["CERTIFY", "SEQUENTIAL", "LADDER", "GLOBAL_SEARCH_SHARE", "VERTEX_SHA
            "global_witness", "CellLFT", "cell_lft",
            "dc_columns", "EnvelopeCell",
            "EnvelopeProof", "prove_envelope",
-           "EnvelopeRobustMargin", "envelope_robust_margin"]
+           "EnvelopeRobustMargin", "envelope_robust_margin", "envelope_aperiodic_margin", "Test"]
 
 _U = 2.0 ** -53
 #: Share of :func:`envelope_robust_margin`'s time for its global witness search when ``k = 1`` is undecided.
@@ -271,6 +272,8 @@ def cell_lft(enc: MatrixEnclosure, drop_columns: Sequence[tuple[int, int]] = ())
 
 # ---------------------------------------------------------------------------------- branch and bound
 Status = Literal["certified", "violated", "inconclusive"]
+#: What :func:`prove_envelope` proves: stability, or ``det(-A) > 0`` (:mod:`.aperiodic`).
+Test = Literal["stability", "aperiodic"]
 
 
 @dataclass(frozen=True)
@@ -379,7 +382,7 @@ class _Decision:
 
 
 def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, low_band: bool,
-            sequential: bool) -> _Decision:
+            sequential: bool, test: Test = "stability") -> _Decision:
     """One cell of :func:`prove_envelope`: proof, witness search, split or give up (picklable, for a worker).
 
     ``time_left`` is relative (seconds from now), so that a worker of another process (or
@@ -390,6 +393,8 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
     family = ctx.family
     if time_left <= 0.0:
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note="out of time"), None, 0)
+    if test == "aperiodic":
+        return _decide_aperiodic(ctx, cell, depth, sequential)
     # the proof first: a proved cell has no unstable member, so its sample grid need not be
     # searched (the grid took a sixth of the time on the scheduled design)
     ok, why, ns, enc, piece = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential)
@@ -409,8 +414,84 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
     return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note=why), None, ns)
 
 
+def _decide_aperiodic(ctx: MapContext, cell: ParameterBox, depth: int, sequential: bool) -> _Decision:
+    """:func:`_decide` for ``test = "aperiodic"``: ``det(-A) > 0`` proved (:mod:`.aperiodic`), refuted or split."""
+    family = ctx.family
+    pieces = family.pieces(cell, small_fill=True, fill_scaled=True)
+    if not pieces:
+        return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth,
+                                      note="no closed-loop structure for the cell"), None, 0)
+    why, axis = "", None
+    for piece in pieces:
+        enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
+        if not math.isfinite(enc.eps):
+            why = "the enclosure is unbounded"
+            break
+        try:
+            cl = cell_lft(enc, dc_columns(enc))
+            ns = vertex_nonsingular(cl.lft.A, cl.lft.B, cl.lft.C, cl.lft.blocks, cl.lft.names, cl.remainder)
+        except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
+            why = f"numerical failure: {exc}"
+            break
+        if not ns.proved:
+            why, axis = ns.reason, _aperiodic_split(cell, ctx.root, enc, piece, ns, cl)
+            break
+    else:
+        return _Decision(EnvelopeCell(cell.lower, cell.upper, "certified", depth), None, 0)
+    # the sample grid at the first and the last depth, the centre between (the grid took a fifth
+    # of the time of a proof at k = 0.75 on the scheduled design, where det(-A) > 0 throughout)
+    split = depth < ctx.max_depth and axis is not None
+    pts = cell.grid(ctx.n_samples) if depth == 0 or not split else np.zeros((1, len(cell.names)))
+    for z in pts:
+        th = tuple(float(v) for v in cell.point(z))
+        A, _ = family.point(cell.names, th)
+        if np.linalg.slogdet(-A)[0] <= 0:
+            ev = np.linalg.eigvals(A)
+            real = ev[np.abs(ev.imag) <= 1e-12 * np.maximum(1.0, np.abs(ev))]
+            lam = complex(real[np.argmax(real.real)]) if real.size else None
+            wit = dict(zip(cell.names, th, strict=True))
+            return _Decision(EnvelopeCell(cell.lower, cell.upper, "violated", depth, wit, lam,
+                                          "det(-A) <= 0 on the sample grid"), None, 0)
+    if split:
+        return _Decision(None, axis, 0)
+    return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note=why), None, 0)
+
+
+def _aperiodic_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piece: CellPiece,
+                     ns: Nonsingular, cl: CellLFT) -> int:
+    """Axis to split for the determinant test: the coordinate of largest share at the worst vertex.
+
+    The remainder's share goes to the coordinate of largest remainder share among those the test
+    saw (a coordinate the kinematic columns took out, the slosh damping, can shrink nothing).
+    Rank-one coordinates are enumerated exactly, so only their remainder shares count.  No
+    candidate axis may shrink below 1/64 of the widest (relative to the root).
+    """
+    seen = set(cl.lft.names)
+    best = max(ns.scores, key=ns.scores.__getitem__) if ns.scores else "remainder"
+    if best == "remainder":
+        shares = {c.name: float(enc.remainder_parts[j + 1]) for j, c in enumerate(enc.coordinates) if c.name in seen}
+        best = max(shares, key=shares.__getitem__) if shares else ""
+
+    def axes(name: str) -> list[int]:
+        w = piece.axis_weights.get(name)
+        return [] if w is None else [int(i) for i in np.nonzero(np.asarray(w))[0]]
+
+    def rel(i: int) -> float:
+        span = root.upper[i] - root.lower[i]
+        return (cell.upper[i] - cell.lower[i]) / span if span > 0 else 0.0
+
+    cand = sorted({i for c in enc.coordinates if c.name in seen for i in axes(c.name)})
+    pick = axes(best)
+    ax = max(pick, key=rel) if pick else (max(cand, key=rel) if cand else cell.longest_axis(root))
+    if cand:
+        top = max(cand, key=rel)
+        if rel(ax) * 64 < rel(top):
+            ax = top
+    return ax
+
+
 @one_blas_thread
-def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool, bool]) -> _Decision:
+def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool, bool, Test]) -> _Decision:
     """:func:`_decide` of one argument tuple (the executor's task)."""
     return _decide(*args)
 
@@ -419,7 +500,7 @@ def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool, bool]) 
 def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *, max_depth: int = 10,
                    time_limit: float = 120.0, initial: Sequence[ParameterBox] | None = None,
                    n_samples: int = 3, low_band: bool = True, executor: Executor | None = None,
-                   sequential: bool = SEQUENTIAL) -> EnvelopeProof:
+                   sequential: bool = SEQUENTIAL, test: Test = "stability") -> EnvelopeProof:
     """Prove every member of ``box`` stable, or refute with a witness (see the module docstring).
 
     Parameters
@@ -446,6 +527,9 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
         Cells are decided on it, as many at once as it has workers (:func:`~yawdamper.parallel.executor_workers`),
         taken depth first from the same stack as the serial proof.  Each cell is decided by the
         same function either way; which cells the time limit leaves undecided may differ.
+    test : {"stability", "aperiodic"}
+        ``"aperiodic"``: prove ``det(-A) > 0`` on every member instead (no real root at ``s =
+        0``, :mod:`.aperiodic`); a witness is a sample point with ``det(-A) <= 0``.
     """
     t0 = time.monotonic()
     deadline = t0 + time_limit
@@ -477,14 +561,14 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
     if executor is None:
         while stack and status != "violated":
             cell, depth = stack.pop()
-            take(cell, depth, _decide(ctx, cell, depth, deadline - time.monotonic(), low_band, sequential))
+            take(cell, depth, _decide(ctx, cell, depth, deadline - time.monotonic(), low_band, sequential, test))
     else:
         width = max(1, executor_workers(executor))
         running: dict[Future[_Decision], tuple[ParameterBox, int]] = {}
         while (stack or running) and status != "violated":
             while stack and len(running) < width:
                 cell, depth = stack.pop()
-                task = (ctx, cell, depth, deadline - time.monotonic(), low_band, sequential)
+                task = (ctx, cell, depth, deadline - time.monotonic(), low_band, sequential, test)
                 running[executor.submit(_decide_task, task)] = (cell, depth)
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for f in finished:
@@ -546,6 +630,7 @@ class EnvelopeRobustMargin:
     elapsed: float
     statement: str
     envelope: dict[str, tuple[float, float]] = field(default_factory=dict)
+    test: Test = "stability"
 
     @property
     def critical_frequency(self) -> float:
@@ -557,8 +642,23 @@ class EnvelopeRobustMargin:
         up = "no witness found" if math.isinf(self.upper) else f"witness at k = {self.upper:.4g}"
         if self.eigenvalue is not None:
             up += f" (Re {self.eigenvalue.real:+.3g} 1/s, w = {self.critical_frequency:.3g} rad/s)"
-        return (f"envelope robust margin: proved k >= {self.lower:.4g} over the whole envelope, {up}; "
+        what = "envelope robust margin" if self.test == "stability" else "envelope aperiodic margin (det(-A) > 0)"
+        return (f"{what}: proved k >= {self.lower:.4g} over the whole envelope, {up}; "
                 f"{len(self.trials)} boxes, {self.elapsed:.1f} s")
+
+
+def _crossed(family: ClosedLoopFamily | CustomFamily, names: Sequence[str], x: Sequence[float] | np.ndarray,
+             aperiodic: bool = False) -> tuple[bool, complex]:
+    """Whether the closed loop at a point is unstable (``Re > 1e-9``) or, with ``aperiodic``, has
+    ``det(-A) <= 0`` (a real root at or beyond ``s = 0``), and the eigenvalue that shows it."""
+    if not aperiodic:
+        a, lam = _rightmost(family, names, x)
+        return a > 1e-9, lam
+    A, _ = family.point(names, tuple(float(v) for v in x))
+    ev = np.linalg.eigvals(A)
+    real = ev[np.abs(ev.imag) <= 1e-12 * np.maximum(1.0, np.abs(ev))]
+    lam = complex(real[np.argmax(real.real)]) if real.size else complex(ev[np.argmax(ev.real)])
+    return bool(np.linalg.slogdet(-A)[0] <= 0), lam
 
 
 def _rightmost(family: ClosedLoopFamily | CustomFamily, names: Sequence[str], x: Sequence[float] | np.ndarray
@@ -632,7 +732,7 @@ def global_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
 
 def _vertex_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
                     ranges: Mapping[str, tuple[float, float, float]],
-                    k_max: float, t_end: float) -> tuple[dict[str, float], complex] | None:
+                    k_max: float, t_end: float, aperiodic: bool = False) -> tuple[dict[str, float], complex] | None:
     """Unstable vertices of the declared box along rays from the nominal, the nearest found.
 
     A parameter that enters the closed loop affinely with rank one (a derivative factor, the gain
@@ -648,7 +748,8 @@ def _vertex_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
     sign is unstable is found along the ray (eight steps up to the best ``k`` so far, then 20
     bisections).  The best sign pattern is improved by single flips, then its envelope point by a
     short Nelder-Mead search.  Evidence of points only, as :func:`global_witness`; None when no
-    ray below ``k_max`` meets an unstable point.
+    ray below ``k_max`` meets an unstable point.  ``aperiodic``: a point with ``det(-A) <= 0``
+    instead (:func:`_crossed`), the upper side of :func:`envelope_aperiodic_margin`.
     """
     from scipy.linalg import eig
     from scipy.optimize import minimize
@@ -671,7 +772,7 @@ def _vertex_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
         prev = 0.0
         for j in range(1, 9):
             kk = cap * j / 8
-            if _rightmost(family, names, vertex(e, sigma, kk))[0] > 1e-9:
+            if _crossed(family, names, vertex(e, sigma, kk), aperiodic)[0]:
                 break
             prev = kk
         else:
@@ -679,15 +780,15 @@ def _vertex_witness(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
         lo, hi = prev, kk
         for _ in range(20):
             mid = 0.5 * (lo + hi)
-            if _rightmost(family, names, vertex(e, sigma, mid))[0] > 1e-9:
+            if _crossed(family, names, vertex(e, sigma, mid), aperiodic)[0]:
                 hi = mid
             else:
                 lo = mid
         x = vertex(e, sigma, hi)
-        a, lam = _rightmost(family, names, x)
+        bad, lam = _crossed(family, names, x, aperiodic)
         point = dict(zip(names, (float(v) for v in x), strict=True))
         kw = box_distance(ranges, point)
-        if a > 1e-9 and kw < best_k:
+        if bad and kw < best_k:
             best_k, found, best_e = kw, point, lam
         return kw
 
@@ -917,3 +1018,83 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
             f"frequency axis); parameters: {', '.join(ranges)}")
     return EnvelopeRobustMargin(lower, upper, wit, lam, sens, tuple(trials), dict(ranges), time.monotonic() - t0,
                                 stmt, {"fill": env.fill_range, "dihedral": env.dihedral_range})
+
+
+@one_blas_thread
+def envelope_aperiodic_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
+                              k_max: float = 1.5, tol: float = 0.02, time_limit: float = 120.0,
+                              max_depth: int = 24, executor: Executor | None = None,
+                              sequential: bool = SEQUENTIAL) -> EnvelopeRobustMargin:
+    """Bracket the factor of the declared box up to which no member has a real root at ``s = 0``.
+
+    The lower side is a proof over the whole fill x dihedral envelope that ``det(-A) > 0`` for
+    every member (:func:`prove_envelope` with ``test = "aperiodic"``, :mod:`.aperiodic`): no
+    aperiodic (spiral) divergence.  It says nothing about oscillatory instability, which
+    :func:`envelope_robust_margin` decides.  The upper side is a point with ``det(-A) <= 0``
+    from the vertex rays of :func:`_vertex_witness` (at most :data:`VERTEX_SHARE` of the time;
+    evidence of points).  ``k = 1`` first, then bisection between the proved factor and the
+    witness (or ``k_max``) to a relative width ``tol``, each box with all the time left; a box
+    not decided in time counts as not proved.  Same result type as
+    :func:`envelope_robust_margin` (``test = "aperiodic"``).
+
+    Raises
+    ------
+    InputError
+        If the design has no envelope or declares no parameter of the linear model.
+    """
+    env = design.envelope
+    if env is None:
+        raise InputError("the design has no [envelope]", file=str(design.file), key="envelope")
+    ranges = declared_ranges(design, names)
+    t0 = time.monotonic()
+    deadline = t0 + time_limit
+    fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
+    base = ParameterBox.fill_dihedral(env.fill_range, env.dihedral_range)
+    trials: list[MarginTrial] = []
+    lower, upper = 0.0, math.inf
+    wit: dict[str, float] | None = None
+    lam: complex | None = None
+    vw = _vertex_witness(fam, base, ranges, k_max, t0 + VERTEX_SHARE * time_limit, aperiodic=True)
+    if vw is not None:
+        upper, wit, lam = box_distance(ranges, vw[0]), vw[0], vw[1]
+        trials.append(MarginTrial(k_max, "violated", 0, time.monotonic() - t0,
+                                  f"det(-A) <= 0 at k = {upper:.4g} (vertex rays)"))
+
+    def run(k: float) -> Status:
+        nonlocal upper, wit, lam
+        scaled, clipped = scaled_ranges(ranges, k)
+        if clipped and k <= 1.0:
+            trials.append(MarginTrial(k, "inconclusive", 0, 0.0, f"declared range clipped: {', '.join(clipped)}"))
+            return "inconclusive"
+        t1 = time.monotonic()
+        pr = prove_envelope(fam, base.with_parameters(scaled), max_depth=max_depth,
+                            time_limit=max(deadline - t1, 1.0), executor=executor, sequential=sequential,
+                            test="aperiodic")
+        note = ""
+        w = pr.witness
+        if pr.status == "violated" and w is not None and w.witness is not None:
+            kw = max(box_distance(ranges, w.witness), 1e-12)
+            note = f"det(-A) <= 0 at k = {kw:.4g}"
+            if kw < upper:
+                upper, wit, lam = kw, w.witness, w.eigenvalue
+        trials.append(MarginTrial(k, pr.status, len(pr.cells), pr.elapsed, note))
+        return pr.status
+
+    hi = min(k_max, upper)
+    k = 1.0 if upper > 1.0 else 0.5 * upper
+    while time.monotonic() < deadline - 1.0 and k > lower:
+        if run(k) == "certified":
+            lower = k
+        else:
+            hi = min(hi, k)
+        top = min(hi, upper)
+        if top - lower <= tol * max(top, 1e-9):
+            break
+        k = 0.5 * (lower + top)
+    sens = _sensitivity(fam, tuple(wit), wit, ranges) if wit is not None else {}
+    stmt = (f"every member of the fill x dihedral envelope x the declared box scaled by {lower:.4g} is proved to "
+            f"have det(-A) > 0 (no real root at s = 0: no aperiodic divergence; interval enclosure per cell, "
+            f"rank-one coordinates at their vertices, a preconditioned nonsingularity test); parameters: "
+            f"{', '.join(ranges)}")
+    return EnvelopeRobustMargin(lower, upper, wit, lam, sens, tuple(trials), dict(ranges), time.monotonic() - t0,
+                                stmt, {"fill": env.fill_range, "dihedral": env.dihedral_range}, "aperiodic")

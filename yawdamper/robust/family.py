@@ -467,7 +467,7 @@ class ClosedLoopFamily:
         """The state matrix at a point (actual structure, the schedule's gain)."""
         return self.state_matrix(self.values(names, theta))
 
-    def pieces(self, box: ParameterBox, small_fill: bool = False) -> list[CellPiece]:
+    def pieces(self, box: ParameterBox, small_fill: bool = False, fill_scaled: bool = False) -> list[CellPiece]:
         """One :class:`CellPiece` per structure that can occur in ``box``.
 
         Parameters
@@ -477,6 +477,9 @@ class ClosedLoopFamily:
             The criterion is a decay bound ``Re < sigma`` with ``sigma >= 0``: cells that touch
             an empty envelope tank use the fill-scaled form with a block-diagonal Lyapunov
             matrix (see :mod:`.bnb`).
+        fill_scaled : bool
+            Every sloshing structure in the fill-scaled form, wherever the cell lies (a
+            similarity at each constant point: the determinant test of :mod:`.aperiodic`).
         """
         check_plant_parameters(box.names)
         coords, fixed, weights = box_coordinates(box)
@@ -496,8 +499,8 @@ class ClosedLoopFamily:
         for s in self.candidate_structures(box):
             els = self.elements({"sqrt_fill": 0.5, "dihedral": centre["dihedral"]}, s)
             fuel = {x for el in els if el.tank in self.tanks for x in (f"e_{el.name}", f"edot_{el.name}")}
-            small = (small_fill and lo_fill <= 0.0 and bool(fuel) and self.plant.slosh.frequency_model != "eq15"
-                     and self.formulation == "consistent")
+            small = (((small_fill and lo_fill <= 0.0) or fill_scaled) and bool(fuel)
+                     and self.plant.slosh.frequency_model != "eq15" and self.formulation == "consistent")
             fn = _StructureFn(self, s, small, d0.gain, d0.washout, _servo_damping(d0))
             blocks = None
             if small:
@@ -634,8 +637,8 @@ class CustomFamily:
             vals["sqrt_fill" if n == "fill" else n] = math.sqrt(v) if n == "fill" else float(v)
         return np.asarray(self.fn(vals), dtype=float), self.states
 
-    def pieces(self, box: ParameterBox, small_fill: bool = False) -> list[CellPiece]:
-        """One piece: the whole family."""
+    def pieces(self, box: ParameterBox, small_fill: bool = False, fill_scaled: bool = False) -> list[CellPiece]:
+        """One piece: the whole family (``small_fill`` and ``fill_scaled`` have no meaning here)."""
         coords, fixed, weights = box_coordinates(box)
         return [CellPiece((), self._call, tuple(coords), fixed, None, weights)]
 
