@@ -358,8 +358,14 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             if low_band and not sw.proved and sw.failed_at == 0.0:
                 # the slow real root (the spiral) near s = 0: the low-band proof (.lowband)
                 dc = dc_columns(enc)
-                zero = cell_lft(enc, dc).lft.balanced() if dc else None
-                lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero)
+                zcl = cell_lft(enc, dc)
+                zero = zcl.lft.balanced() if dc else None
+                # test D by the determinant test first (.aperiodic): on the entrywise set, a convex
+                # subset of the LFT's real members that holds the cell, so the low band's segment
+                # argument runs inside it
+                det_ok = vertex_nonsingular(zcl.lft.A, zcl.lft.B, zcl.lft.C, zcl.lft.blocks, zcl.lft.names,
+                                            zcl.remainder).proved
+                lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det_ok)
                 if lb is not None:
                     solves += lb.solves
                     if lb.proved:

@@ -245,18 +245,24 @@ class LowBand:
 
 
 def prove_low_band(sys: LFTData, *, deadline: float | None = None, certify: bool = False,
-                   zero: LFTData | None = None) -> LowBand | None:
+                   zero: LFTData | None = None, zero_proved: bool = False) -> LowBand | None:
     """Tests A-D of the module docstring on a balanced LFT (None when the slowest mode is not a lone real root).
 
     ``zero``: the LFT of the zero-frequency test D when it differs from ``sys`` (columns no
-    determinant depends on zeroed, :func:`~.envelope_mu.dc_columns`).
+    determinant depends on zeroed, :func:`~.envelope_mu.dc_columns`).  ``zero_proved``: the caller
+    has proved D on a convex set of real members that holds every member it stands for (the
+    determinant test of :mod:`.aperiodic` on the cell's entrywise enclosure); the proof's segments
+    then run inside that set.
     """
     r = low_band_radius(np.asarray(sys.A, dtype=float))
     if r is None:
         return None
     if not hurwitz_certificate(np.asarray(sys.A, dtype=float)):
         return LowBand(False, r, "the nominal is not proved stable", 0)
-    zf = zero_frequency(zero, reference=sys) if zero is not None else zero_frequency(sys)
+    if zero_proved:
+        zf = ZeroFrequency(True, "", (), -math.inf)
+    else:
+        zf = zero_frequency(zero, reference=sys) if zero is not None else zero_frequency(sys)
     if not zf.proved:
         return LowBand(False, r, zf.reason, 0, zf.fixed)
     a = prove_mu_below(sys, 1.0, deadline=deadline, certify=certify, w_min=r)
