@@ -87,6 +87,7 @@ from typing import Literal
 import numpy as np
 
 from ..design.schema import Design
+from ..design.schema.envelope import Envelope
 from ..errors import InputError
 from ..parallel import executor_workers
 from ..plant import Plant
@@ -903,6 +904,43 @@ def _unstable_point(family: ClosedLoopFamily | CustomFamily, base: ParameterBox,
     return dict(zip(names, (float(v) for v in x), strict=True)), e_hi
 
 
+def _margin_setup(plant: Plant, design: Design, names: Sequence[str] | None
+                  ) -> tuple[Envelope, dict[str, tuple[float, float, float]], ClosedLoopFamily, ParameterBox]:
+    """The envelope, the declared ranges, the closed-loop family and the fill x dihedral box of a margin."""
+    env = design.envelope
+    if env is None:
+        raise InputError("the design has no [envelope]", file=str(design.file), key="envelope")
+    ranges = declared_ranges(design, names)
+    fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
+    return env, dict(ranges), fam, ParameterBox.fill_dihedral(env.fill_range, env.dihedral_range)
+
+
+def _scaled_box(base: ParameterBox, ranges: Mapping[str, tuple[float, float, float]], k: float,
+                trials: list[MarginTrial]) -> ParameterBox | None:
+    """The envelope x the declared box scaled by ``k``; None (and a trial saying why) when the
+    scaling would clip a declared range at ``k <= 1``: the box analysed would be smaller than the
+    declared one, never a proof of it."""
+    scaled, clipped = scaled_ranges(ranges, k)
+    if clipped and k <= 1.0:
+        trials.append(MarginTrial(k, "inconclusive", 0, 0.0, f"declared range clipped: {', '.join(clipped)}"))
+        return None
+    return base.with_parameters(scaled)
+
+
+def _proof_trial(pr: EnvelopeProof, ranges: Mapping[str, tuple[float, float, float]], k: float,
+                 trials: list[MarginTrial], what: str) -> tuple[float, dict[str, float], complex | None] | None:
+    """Record one proof as a trial; its witness as ``(k, point, eigenvalue)`` when refuted."""
+    w = pr.witness
+    out = None
+    note = ""
+    if pr.status == "violated" and w is not None and w.witness is not None:
+        kw = max(box_distance(ranges, w.witness), 1e-12)
+        note = f"{what} = {kw:.4g}"
+        out = (kw, w.witness, w.eigenvalue)
+    trials.append(MarginTrial(k, pr.status, len(pr.cells), pr.elapsed, note))
+    return out
+
+
 @one_blas_thread
 def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | None = None, *,
                            k_max: float = 1.5, tol: float = 0.1, time_limit: float = 120.0,
@@ -928,14 +966,9 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
     InputError
         If the design has no envelope or declares no parameter of the linear model.
     """
-    env = design.envelope
-    if env is None:
-        raise InputError("the design has no [envelope]", file=str(design.file), key="envelope")
-    ranges = declared_ranges(design, names)
+    env, ranges, fam, base = _margin_setup(plant, design, names)
     t0 = time.monotonic()
     deadline = t0 + time_limit
-    fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
-    base = ParameterBox.fill_dihedral(env.fill_range, env.dihedral_range)
     trials: list[MarginTrial] = []
     lower, upper = 0.0, math.inf
     wit: dict[str, float] | None = None
@@ -943,24 +976,16 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
 
     def run(k: float, share: float = 0.5) -> Status:
         nonlocal upper, wit, lam
-        scaled, clipped = scaled_ranges(ranges, k)
-        if clipped and k <= 1.0:
-            # the box analysed would be smaller than the declared one: never a proof of it
-            trials.append(MarginTrial(k, "inconclusive", 0, 0.0, f"declared range clipped: {', '.join(clipped)}"))
+        box = _scaled_box(base, ranges, k, trials)
+        if box is None:
             return "inconclusive"
-        box = base.with_parameters(scaled)
         left = end - time.monotonic()
         # k = 1 may take half the budget, each later factor its share of what is left
         pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(share * left, 1.0), low_band=low_band,
                             executor=executor, sequential=sequential)
-        note = ""
-        w = pr.witness
-        if pr.status == "violated" and w is not None and w.witness is not None:
-            kw = max(box_distance(ranges, w.witness), 1e-12)
-            note = f"witness at k = {kw:.4g}"
-            if kw < upper:
-                upper, wit, lam = kw, w.witness, w.eigenvalue
-        trials.append(MarginTrial(k, pr.status, len(pr.cells), pr.elapsed, note))
+        w = _proof_trial(pr, ranges, k, trials, "witness at k")
+        if w is not None and w[0] < upper:
+            upper, wit, lam = w
         return pr.status
 
     end = deadline
@@ -1048,14 +1073,9 @@ def envelope_aperiodic_margin(plant: Plant, design: Design, names: Sequence[str]
     InputError
         If the design has no envelope or declares no parameter of the linear model.
     """
-    env = design.envelope
-    if env is None:
-        raise InputError("the design has no [envelope]", file=str(design.file), key="envelope")
-    ranges = declared_ranges(design, names)
+    env, ranges, fam, base = _margin_setup(plant, design, names)
     t0 = time.monotonic()
     deadline = t0 + time_limit
-    fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
-    base = ParameterBox.fill_dihedral(env.fill_range, env.dihedral_range)
     trials: list[MarginTrial] = []
     lower, upper = 0.0, math.inf
     wit: dict[str, float] | None = None
@@ -1068,22 +1088,14 @@ def envelope_aperiodic_margin(plant: Plant, design: Design, names: Sequence[str]
 
     def run(k: float) -> Status:
         nonlocal upper, wit, lam
-        scaled, clipped = scaled_ranges(ranges, k)
-        if clipped and k <= 1.0:
-            trials.append(MarginTrial(k, "inconclusive", 0, 0.0, f"declared range clipped: {', '.join(clipped)}"))
+        box = _scaled_box(base, ranges, k, trials)
+        if box is None:
             return "inconclusive"
-        t1 = time.monotonic()
-        pr = prove_envelope(fam, base.with_parameters(scaled), max_depth=max_depth,
-                            time_limit=max(deadline - t1, 1.0), executor=executor, sequential=sequential,
-                            test="aperiodic")
-        note = ""
-        w = pr.witness
-        if pr.status == "violated" and w is not None and w.witness is not None:
-            kw = max(box_distance(ranges, w.witness), 1e-12)
-            note = f"det(-A) <= 0 at k = {kw:.4g}"
-            if kw < upper:
-                upper, wit, lam = kw, w.witness, w.eigenvalue
-        trials.append(MarginTrial(k, pr.status, len(pr.cells), pr.elapsed, note))
+        pr = prove_envelope(fam, box, max_depth=max_depth, time_limit=max(deadline - time.monotonic(), 1.0),
+                            executor=executor, sequential=sequential, test="aperiodic")
+        w = _proof_trial(pr, ranges, k, trials, "det(-A) <= 0 at k")
+        if w is not None and w[0] < upper:
+            upper, wit, lam = w
         return pr.status
 
     hi = min(k_max, upper)
