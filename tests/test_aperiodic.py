@@ -170,3 +170,19 @@ def test_a_certified_cell_of_the_scheduled_design_has_no_sampled_singular_member
         th = rng.uniform(box.lower, box.upper)
         A, _ = fam.point(box.names, tuple(th))
         assert np.linalg.det(-A) > 0
+
+
+def test_two_blocks_of_one_name_both_count_and_a_negative_remainder_is_refused():
+    """Review findings: ``-I`` with two rank-two slopes ``0.6 [e1 e2]``-shaped (together they make
+    ``-I + 1.2 E`` singular) is never proved, whether or not the blocks share a name; a remainder
+    bound with a negative entry is refused."""
+    A = -np.eye(3)
+    B = np.zeros((3, 4))
+    C = np.zeros((4, 3))
+    B[0, 0] = B[1, 1] = B[0, 2] = B[1, 3] = 0.6
+    C[0, 0] = C[1, 1] = C[2, 0] = C[3, 1] = 1.0
+    for names in (("a", "b"), ("a", "a")):
+        assert not vertex_nonsingular(A, B, C, ((0, 1), (2, 3)), names, np.zeros((3, 3))).proved
+    R = np.zeros((2, 2))
+    R[0, 1] = -1e-3
+    assert not vertex_nonsingular(-np.eye(2), np.zeros((2, 0)), np.zeros((0, 2)), (), (), R).proved

@@ -55,6 +55,8 @@ import numpy as np
 __all__ = ["MAX_VERTEX_COORDINATES", "Nonsingular", "vertex_nonsingular"]
 
 _U = 2.0 ** -53
+#: Entries below this (in magnitude, not zero) make the test refuse: the rounding bounds assume no underflow.
+_TINY = 2.0 ** -900
 #: At most this many rank-one coordinates are enumerated (``2^m`` vertices); beyond it the ones of
 #: least influence ``|v' X^-1 u|`` are bounded entrywise with the other coordinates.
 MAX_VERTEX_COORDINATES = 10
@@ -108,6 +110,8 @@ def vertex_nonsingular(lft_A: np.ndarray, lft_B: np.ndarray, lft_C: np.ndarray,
     R = np.asarray(remainder, dtype=float)
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B)) and np.all(np.isfinite(C)) and np.all(np.isfinite(R))):
         return Nonsingular(False, "the enclosure is not finite", math.inf)
+    if np.any(R < 0):
+        return Nonsingular(False, "the remainder bound has a negative entry", math.inf)
     ones = [i for i, b in enumerate(blocks) if len(b) == 1]
     if len(ones) > MAX_VERTEX_COORDINATES:
         try:
@@ -119,10 +123,11 @@ def vertex_nonsingular(lft_A: np.ndarray, lft_B: np.ndarray, lft_C: np.ndarray,
     rest = [i for i in range(len(blocks)) if i not in ones]
     q = max((len(b) for b in blocks), default=1)
     # entrywise bounds of what is not enumerated: the other coordinates and the remainder
-    parts: dict[str, np.ndarray] = {}
+    # (keyed by block: two blocks of one name must both count)
+    parts: dict[int, np.ndarray] = {}
     for j in rest:
         ch = list(blocks[j])
-        parts[names[j]] = (np.abs(B[:, ch]) @ np.abs(C[ch, :])) * (1.0 + 2.0 * _gamma(len(ch) + 2))
+        parts[j] = (np.abs(B[:, ch]) @ np.abs(C[ch, :])) * (1.0 + 2.0 * _gamma(len(ch) + 2))
     S = (R + sum(parts.values(), np.zeros((n, n)))) * (1.0 + 2.0 * _gamma(len(parts) + 2))
     U = np.column_stack([B[:, blocks[i][0]] for i in ones]) if ones else np.zeros((n, 0))
     V = np.vstack([C[blocks[i][0], :] for i in ones]) if ones else np.zeros((0, n))
@@ -133,6 +138,11 @@ def vertex_nonsingular(lft_A: np.ndarray, lft_B: np.ndarray, lft_C: np.ndarray,
     nv = len(signs)
     Xs = A[None, :, :] + np.einsum("im,km,mj->kij", U, signs, V)
     lo, up, parity = _lu_batch(Xs)
+    # the gamma bounds assume no underflow: refuse entries near it (never met at these scales)
+    for M in (Xs, lo, up):
+        aM = np.abs(M)
+        if np.any((aM > 0.0) & (aM < _TINY)):
+            return Nonsingular(False, "entries too close to underflow for the rounding bounds", math.inf, vertices=nv)
     d = np.diagonal(up, axis1=1, axis2=2)
     if np.any(d == 0.0) or not np.all(np.isfinite(up)):
         return Nonsingular(False, "a vertex matrix is singular", math.inf, vertices=nv)
@@ -144,7 +154,7 @@ def vertex_nonsingular(lft_A: np.ndarray, lft_B: np.ndarray, lft_C: np.ndarray,
         P = np.linalg.inv(Xs)
     except np.linalg.LinAlgError:
         return Nonsingular(False, "a vertex matrix is singular", math.inf, vertices=nv)
-    if not np.all(np.isfinite(P)):
+    if not np.all(np.isfinite(P)) or float(np.abs(P).max()) > 1.0 / _TINY:
         return Nonsingular(False, "a vertex matrix is singular", math.inf, vertices=nv)
     eye = np.eye(n)
     # LU backward error |X_sigma - P_l L U| <= gamma_n P_l |L| |U| (Higham 2002, Thm 9.3), in the
@@ -168,7 +178,9 @@ def vertex_nonsingular(lft_A: np.ndarray, lft_B: np.ndarray, lft_C: np.ndarray,
         return Nonsingular(True, "", worst, vertices=nv)
     wP = aP[k]
     w = v[k] if good[k] else np.ones(n)
-    scores = {nm: float(np.max((wP @ (Pm @ w)) / w)) for nm, Pm in parts.items()}
+    scores: dict[str, float] = {}
+    for j, Pm in parts.items():
+        scores[names[j]] = max(scores.get(names[j], 0.0), float(np.max((wP @ (Pm @ w)) / w)))
     scores["remainder"] = float(np.max((wP @ (R @ w)) / w))
     return Nonsingular(False, f"no proof that det(-A) > 0 on the cell (Collatz-Wielandt ratio {worst:.3g})",
                        worst, scores, nv)

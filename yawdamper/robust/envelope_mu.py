@@ -215,8 +215,9 @@ def cell_lft(enc: MatrixEnclosure, drop_columns: Sequence[tuple[int, int]] = ())
     names: list[str] = []
     ranks: dict[str, int] = {}
     mask = np.zeros((n, n), dtype=bool)
-    for i0, j0 in drop_columns:
+    for _, j0 in drop_columns:
         mask[:, j0] = True
+    for i0, j0 in drop_columns:  # after all columns: a column shared by two pairs keeps both rows
         mask[i0, j0] = False
     R = np.array(enc.remainder, dtype=float)
     R[mask] = 0.0
@@ -361,9 +362,10 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
                 dc = dc_columns(enc)
                 zcl = cell_lft(enc, dc)
                 zero = zcl.lft.balanced() if dc else None
-                # test D by the determinant test first (.aperiodic): on the entrywise set, a convex
-                # subset of the LFT's real members that holds the cell, so the low band's segment
-                # argument runs inside it
+                # test D by the determinant test first (.aperiodic): on the enclosure's own set
+                # (G0 + sum z_i G_i + Delta, |Delta| <= R; the dc-masked one has the same
+                # determinants), a convex subset of the LFT's real members that holds the cell, so
+                # the low band's segment argument runs inside it
                 det_ok = vertex_nonsingular(zcl.lft.A, zcl.lft.B, zcl.lft.C, zcl.lft.blocks, zcl.lft.names,
                                             zcl.remainder).proved
                 lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det_ok)

@@ -251,8 +251,8 @@ def prove_low_band(sys: LFTData, *, deadline: float | None = None, certify: bool
     ``zero``: the LFT of the zero-frequency test D when it differs from ``sys`` (columns no
     determinant depends on zeroed, :func:`~.envelope_mu.dc_columns`).  ``zero_proved``: the caller
     has proved D on a convex set of real members that holds every member it stands for (the
-    determinant test of :mod:`.aperiodic` on the cell's entrywise enclosure); the proof's segments
-    then run inside that set.
+    determinant test of :mod:`.aperiodic` on the cell's enclosure, ``G0 + sum z_i G_i + Delta``
+    with ``|Delta| <= R``); the proof's segments then run inside that set.
     """
     r = low_band_radius(np.asarray(sys.A, dtype=float))
     if r is None:
@@ -260,7 +260,7 @@ def prove_low_band(sys: LFTData, *, deadline: float | None = None, certify: bool
     if not hurwitz_certificate(np.asarray(sys.A, dtype=float)):
         return LowBand(False, r, "the nominal is not proved stable", 0)
     if zero_proved:
-        zf = ZeroFrequency(True, "", (), -math.inf)
+        zf = ZeroFrequency(True, "D by the determinant test (.aperiodic)", (), -math.inf)
     else:
         zf = zero_frequency(zero, reference=sys) if zero is not None else zero_frequency(sys)
     if not zf.proved:
