@@ -124,7 +124,7 @@ VERTEX_SHARE = 0.1
 #: Fractions of each envelope coordinate's range where :func:`_vertex_witness` starts its rays.
 VERTEX_GRID = (0.125, 0.375, 0.625, 0.875)
 #: Factors tried upwards when ``k = 1`` is neither proved nor refuted (:func:`envelope_robust_margin`).
-LADDER = (0.125, 0.25, 0.375, 0.5, 0.75)
+LADDER = (0.25, 0.375, 0.5, 0.75)
 _RANK_RTOL = 1e-10
 _WEIGHT_FLOOR = 1e-3
 
