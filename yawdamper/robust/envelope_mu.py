@@ -360,14 +360,13 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             if low_band and not sw.proved and sw.failed_at == 0.0:
                 # the slow real root (the spiral) near s = 0: the low-band proof (.lowband)
                 dc = dc_columns(enc)
-                zcl = cell_lft(enc, dc)
+                zcl = cell_lft(enc, dc) if dc else cl
                 zero = zcl.lft.balanced() if dc else None
                 # test D by the determinant test first (.aperiodic): on the enclosure's own set
                 # (G0 + sum z_i G_i + Delta, |Delta| <= R; the dc-masked one has the same
                 # determinants), a convex subset of the LFT's real members that holds the cell, so
                 # the low band's segment argument runs inside it
-                det_ok = vertex_nonsingular(zcl.lft.A, zcl.lft.B, zcl.lft.C, zcl.lft.blocks, zcl.lft.names,
-                                            zcl.remainder).proved
+                det_ok = _det_positive(zcl).proved
                 lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det_ok)
                 if lb is not None:
                     solves += lb.solves
@@ -438,7 +437,7 @@ def _decide_aperiodic(ctx: MapContext, cell: ParameterBox, depth: int, sequentia
             break
         try:
             cl = cell_lft(enc, dc_columns(enc))
-            ns = vertex_nonsingular(cl.lft.A, cl.lft.B, cl.lft.C, cl.lft.blocks, cl.lft.names, cl.remainder)
+            ns = _det_positive(cl)
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
             why = f"numerical failure: {exc}"
             break
@@ -453,17 +452,19 @@ def _decide_aperiodic(ctx: MapContext, cell: ParameterBox, depth: int, sequentia
     pts = cell.grid(ctx.n_samples) if depth == 0 or not split else np.zeros((1, len(cell.names)))
     for z in pts:
         th = tuple(float(v) for v in cell.point(z))
-        A, _ = family.point(cell.names, th)
-        if np.linalg.slogdet(-A)[0] <= 0:
-            ev = np.linalg.eigvals(A)
-            real = ev[np.abs(ev.imag) <= 1e-12 * np.maximum(1.0, np.abs(ev))]
-            lam = complex(real[np.argmax(real.real)]) if real.size else None
+        bad, lam = _crossed(family, cell.names, th, aperiodic=True)
+        if bad:
             wit = dict(zip(cell.names, th, strict=True))
             return _Decision(EnvelopeCell(cell.lower, cell.upper, "violated", depth, wit, lam,
                                           "det(-A) <= 0 on the sample grid"), None, 0)
     if split:
         return _Decision(None, axis, 0)
     return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note=why), None, 0)
+
+
+def _det_positive(cl: CellLFT) -> Nonsingular:
+    """:func:`~.aperiodic.vertex_nonsingular` on a cell's LFT (its real blocks and entrywise remainder)."""
+    return vertex_nonsingular(cl.lft.A, cl.lft.B, cl.lft.C, cl.lft.blocks, cl.lft.names, cl.remainder)
 
 
 def _aperiodic_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piece: CellPiece,
