@@ -105,13 +105,13 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     two worker processes (started and warmed before the clock).  The global search (scipy's
     differential evolution over the fill x dihedral envelope x the declared box at ``k = 1`` and
     ``1.1``) is evidence about the points it visits only: how close the exact margin is to 1.
-    Then the aperiodic margin (:func:`~yawdamper.robust.envelope_mu.envelope_aperiodic_margin`,
+    Then the aperiodic margin (:func:`~yawdamper.robust.envelope_margin.envelope_aperiodic_margin`,
     ``det(-A) > 0`` proved), in one process and on the two workers.
     """
     from scipy.optimize import differential_evolution
 
     from yawdamper.parallel import executor_from
-    from yawdamper.robust import envelope_mu
+    from yawdamper.robust import envelope_margin
     from yawdamper.robust.box import ParameterBox
     from yawdamper.robust.design_lft import PROOF_PARAMETERS
     from yawdamper.robust.family import ClosedLoopFamily
@@ -128,7 +128,7 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     try:
         for label, low_band, sequential, executor in variants:
             t0, c0 = time.perf_counter(), time.process_time()
-            pm = envelope_mu.envelope_robust_margin(plant, design, names, time_limit=120.0, low_band=low_band,
+            pm = envelope_margin.envelope_robust_margin(plant, design, names, time_limit=120.0, low_band=low_band,
                                                     sequential=sequential, executor=executor)
             t, cpu = time.perf_counter() - t0, time.process_time() - c0
             lows[label] = pm.lower
@@ -142,7 +142,7 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
         # no aperiodic divergence (robust.aperiodic): det(-A) > 0, a necessary condition of stability
         for label, executor in (("serial", None), ("2 workers", ex)):
             t0, c0 = time.perf_counter(), time.process_time()
-            am = envelope_mu.envelope_aperiodic_margin(plant, design, names, time_limit=120.0, executor=executor)
+            am = envelope_margin.envelope_aperiodic_margin(plant, design, names, time_limit=120.0, executor=executor)
             t, cpu = time.perf_counter() - t0, time.process_time() - c0
             _row(f"scheduled, det(-A) > 0, whole env. ({label})", am.lower, am.upper, "none", "-", None, t, cpu, "")
             print("    " + "; ".join(f"k={tr.k:g} {tr.status} ({tr.cells} cells, {tr.elapsed:.1f} s)"

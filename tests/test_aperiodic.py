@@ -20,7 +20,8 @@ from yawdamper.design.schema import load_design
 from yawdamper.robust.aperiodic import _lu_batch, vertex_nonsingular
 from yawdamper.robust.box import ParameterBox
 from yawdamper.robust.design_lft import PROOF_PARAMETERS
-from yawdamper.robust.envelope_mu import envelope_aperiodic_margin, prove_envelope
+from yawdamper.robust.envelope_margin import envelope_aperiodic_margin
+from yawdamper.robust.envelope_mu import prove_envelope
 from yawdamper.robust.family import ClosedLoopFamily, CustomFamily
 
 ROOT = Path(__file__).resolve().parents[1]

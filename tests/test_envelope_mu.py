@@ -314,7 +314,7 @@ def test_global_witness_finds_the_least_destabilizing_factor_along_its_ray():
     witness with ``Re > 0`` at ``k`` within 1e-6 of 0.5 (30 bisections of the ray) and its
     complex eigenvalue; a family stable on the whole box gives None.  Evidence of points: the
     witness is re-evaluated on the plain-float family."""
-    from yawdamper.robust.envelope_mu import global_witness
+    from yawdamper.robust.envelope_margin import global_witness
     from yawdamper.robust.margin import box_distance
 
     ranges = {"N_r'": (1.0, 0.8, 1.2)}
@@ -341,9 +341,9 @@ def test_vertex_rays_find_the_nearest_unstable_vertex():
     normalized deviations) put the nearest unstable point at the all-upper vertex, ``k = 0.75``.
     A ray towards a random point of the box meets instability only where ``sum d_i > 3``, at a
     larger ``k`` (0.75 only on the diagonal); the sensitivity-signed vertex ray of
-    :func:`~yawdamper.robust.envelope_mu._vertex_witness` finds 0.75 to 1e-5 (eight steps of
+    :func:`~yawdamper.robust.envelope_margin._vertex_witness` finds 0.75 to 1e-5 (eight steps of
     ``1.5 / 8`` then 20 bisections: 1.8e-7), and :func:`global_witness` keeps it."""
-    from yawdamper.robust.envelope_mu import _vertex_witness, global_witness
+    from yawdamper.robust.envelope_margin import _vertex_witness, global_witness
     from yawdamper.robust.margin import box_distance
 
     ranges = {f"x{i}": (1.0, 0.8, 1.2) for i in range(1, 5)}

@@ -153,14 +153,14 @@ def test_a_witness_inside_a_proved_box_is_not_a_pass(monkeypatch, design):
     criterion reads that as inconclusive (a failure), never as a pass."""
     from dataclasses import replace
 
-    from yawdamper.robust import envelope_mu
+    from yawdamper.robust import envelope_margin
 
-    real = envelope_mu.envelope_robust_margin
+    real = envelope_margin.envelope_robust_margin
 
     def contradictory(*a, **k):
         pm = real(*a, **{**k, "time_limit": 1.0})
         return replace(pm, lower=1.2, upper=0.9)
 
-    monkeypatch.setattr(envelope_mu, "envelope_robust_margin", contradictory)
+    monkeypatch.setattr(envelope_margin, "envelope_robust_margin", contradictory)
     rm = robust_margin_criterion(PLANT, design, time_limit=1.0)
     assert rm.status == "inconclusive" and not rm.passed

@@ -41,7 +41,7 @@ from .margin import declared_ranges
 from .robstab import StabilityMargin, robstab
 
 if TYPE_CHECKING:
-    from .envelope_mu import EnvelopeRobustMargin
+    from .envelope_margin import EnvelopeRobustMargin
 from .uncertain import USS, UMat, UReal, feedback, series
 
 
@@ -248,7 +248,7 @@ class RobustMarginCriterion:
     ----------
     status : {"pass", "fail", "inconclusive"}
         ``pass``: the whole fill x dihedral envelope x the declared box is proved stable (lower
-        bound ``>= 1``, :func:`~.envelope_mu.envelope_robust_margin`); ``fail``: a witness with
+        bound ``>= 1``, :func:`~.envelope_margin.envelope_robust_margin`); ``fail``: a witness with
         ``k <= 1`` (an unstable member of the declared box); ``inconclusive`` otherwise (counts
         as a failure in the gate).
     proof : EnvelopeRobustMargin
@@ -291,7 +291,7 @@ def robust_margin_criterion(plant: Plant, design: Design, *, time_limit: float =
     InputError
         If the design declares none of :data:`PROOF_PARAMETERS`.
     """
-    from .envelope_mu import envelope_robust_margin
+    from .envelope_margin import envelope_robust_margin
     from .margin import LINEAR_PARAMETERS
 
     have = [p.name for p in design.uncertainty]
