@@ -83,8 +83,8 @@ def test_out_of_time_is_inconclusive_never_a_pass():
     assert pr.status == "inconclusive"
 
 
-@pytest.fixture(scope="module")
-def scheduled_cell():
+@pytest.fixture(scope="module", params=[False, True], ids=["plain", "fill-scaled"])
+def scheduled_cell(request):
     plant = yd.load_plant(ROOT / "plants" / "b747-100-fc2.toml")
     design = load_design(ROOT / "designs" / "scheduled.toml")
     fam = ClosedLoopFamily(plant, design, tanks=tuple(design.envelope.tanks), formulation=design.formulation)
@@ -92,8 +92,39 @@ def scheduled_cell():
              "slosh_mass_factor", "gain_factor"]
     rr = {n: (r[1], r[2]) for n, r in declared_ranges(design, names).items()}
     box = ParameterBox.fill_dihedral((0.25, 0.35), (math.radians(2.0), math.radians(3.0))).with_parameters(rr)
-    piece = next(p for p in fam.pieces(box, small_fill=True) if p.structure)
+    piece = next(p for p in fam.pieces(box, small_fill=True, fill_scaled=request.param) if p.structure)
+    assert (piece.note == "small-fill") == request.param
     return fam, box, piece
+
+
+def test_pieces_have_the_closed_loop_eigenvalues_up_to_the_fill_scaling(scheduled_cell):
+    """Invariant: the piece the proofs enclose has the eigenvalues of the one assembly
+    (``family.state_matrix``) at random points of the cell: the plain piece itself, the
+    fill-scaled one (``K0``) only after the congruence ``S K0 S``, ``S = diag(I, fill^(1/4) I)``
+    on the fuel states (yawdamper.robust.bnb), which is why the mu route of envelope_mu must not
+    take it as it is (tolerance 1e-7 of the largest modulus: eigenvalues of two realizations of
+    one matrix in floating point)."""
+    fam, box, piece = scheduled_cell
+    rng = np.random.default_rng(11)
+    differ = 0.0
+    for _ in range(10):
+        theta = box.point(rng.uniform(-1, 1, len(box.names)))
+        values = fam.values(box.names, tuple(theta))
+        vals = {("sqrt_fill" if n == "fill" else n): (math.sqrt(v) if n == "fill" else float(v))
+                for n, v in zip(box.names, theta, strict=True)}
+        d = fam.damper_fn(values["fill"], values["dihedral"])  # the schedule; the piece applies gain_factor
+        vals["gain"], vals["washout"] = d.gain, d.washout
+        K, states = piece.fn(vals)
+        K = np.asarray(K, dtype=float)
+        s = np.ones(len(states))
+        if piece.blocks is not None:
+            s[list(piece.blocks[1])] = values["fill"] ** 0.25
+        B, _ = fam.state_matrix(values, piece.structure)
+        eb = np.sort_complex(np.linalg.eigvals(B))
+        ea = np.sort_complex(np.linalg.eigvals(s[:, None] * K * s[None, :]))
+        assert np.allclose(ea, eb, rtol=0, atol=1e-7 * float(np.abs(eb).max()))
+        differ = max(differ, float(np.abs(np.sort_complex(np.linalg.eigvals(K)) - eb).max()))
+    assert (differ > 1e-3) == (piece.blocks is not None)  # K0 itself is not similar
 
 
 @pytest.mark.parametrize("sequential", [False, True])
@@ -355,3 +386,30 @@ def test_vertex_rays_find_the_nearest_unstable_vertex():
     assert all(w[0][n] > 1.0 for n in ranges) and w[1].real > 0
     g = global_witness(fam, base, ranges, 1.5, 5.0)
     assert g is not None and box_distance(ranges, g[0]) == pytest.approx(0.75, abs=1e-5)
+
+
+def test_a_cell_at_the_empty_tank_is_proved_by_the_lyapunov_route_only(monkeypatch):
+    """Regression (2026-12-25): a cell touching an empty tank is enclosed in the fill-scaled form
+    ``K0``, a congruence of the closed loop (see the eigenvalue test above); the mu sweep once ran
+    on ``K0`` and "proved" it.  Now such a cell of designs/scheduled.toml (fill 0..0.0625,
+    dihedral 2..2.1 deg, N_r' and the slosh frequency factor at a tenth of their ranges) is
+    proved by the block-diagonal Lyapunov certificate, and with that certificate refused it is
+    not proved at all: no other route accepts ``K0``."""
+    from yawdamper.robust import envelope_mu as em
+    from yawdamper.robust.lmi import LMICertificate
+
+    plant = yd.load_plant(ROOT / "plants" / "b747-100-fc2.toml")
+    design = load_design(ROOT / "designs" / "scheduled.toml")
+    fam = ClosedLoopFamily(plant, design, tanks=tuple(design.envelope.tanks), formulation=design.formulation)
+    rr = {n: (r[0] - 0.1 * (r[0] - r[1]), r[0] + 0.1 * (r[2] - r[0]))
+          for n, r in declared_ranges(design, ["N_r'", "slosh_frequency_factor"]).items()}
+    box = ParameterBox.fill_dihedral((0.0, 0.0625), (math.radians(2.0), math.radians(2.1))).with_parameters(rr)
+    assert any(p.blocks is not None for p in fam.pieces(box, small_fill=True))
+    assert em._cell_proved(fam, box, time.monotonic() + 60.0).proved
+
+    def refuse(enc, sigma, **kw):
+        return LMICertificate("decay", False, "refused", "", -1.0, enc.eps, sigma, 0, 0.0)
+
+    monkeypatch.setattr(em, "decay_certificate", refuse)
+    out = em._cell_proved(fam, box, time.monotonic() + 60.0)
+    assert not out.proved and "Lyapunov" in out.why

@@ -40,8 +40,11 @@ as the LFT of :func:`~.envelope_mu.cell_lft` with the kinematic columns of
 Nothing is sampled and no eigenvalue is computed; every bound is a-priori rounding analysis of
 the numbers used.  The enclosure is the maps' (:mod:`.enclosure`, interval arithmetic); the
 sloshing structures are enclosed in the fill-scaled slosh coordinates wherever the fuel
-sloshes (a similarity at each constant point, so ``det`` is unchanged), which keeps the
-near-empty tank's steep ``sqrt(fill)`` dependence out of the remainder.
+sloshes, which keeps the near-empty tank's steep ``sqrt(fill)`` dependence out of the
+remainder.  That form is ``K0 = S^-1 H S^-1`` with ``H`` similar to the state matrix and ``S =
+diag(I, fill^(1/4) I)`` (:mod:`.bnb`): a congruence, not a similarity, but ``det K0 = det H /
+det(S)^2`` with ``det(S)^2 > 0`` for fill > 0 (the fill-0 point has no fuel states), so the sign
+of ``det(-A)`` is the one proved.
 """
 
 from __future__ import annotations

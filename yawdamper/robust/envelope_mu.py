@@ -43,12 +43,19 @@ linear fractional representation and its stability is decided by the mixed-mu up
    proof of :mod:`.lowband` is tried instead: the sweep above a radius ``r``, the same sweep on
    the half circle ``|s| = r`` in the left half-plane (a Cayley transform), one eigenvalue inside
    it at the nominal, and no singular real member (the D-G test at ``w = 0`` with the kinematic
-   columns taken out, then at the vertices of the rank-one coordinates).
+   columns taken out, then at the vertices of the rank-one coordinates).  A cell whose low band
+   stops at that test is split by the determinant test's rule (:func:`_aperiodic_split`).
 4. **Structures.** Each state structure that can occur in a cell (a tank sloshing, or held by
    gravity; :meth:`~.family.ClosedLoopFamily.candidate_structures`) is proved on the whole cell.
-   Cells touching an empty tank use the fill-scaled slosh coordinates of the maps (a similarity at
-   each constant point, so stability is unchanged for constant parameters).  The envelope is first
-   split at the outermost fixity boundaries (:func:`~.bnb.initial_cells`), as the maps are.
+   A cell touching an empty tank is enclosed in the fill-scaled slosh coordinates of the maps,
+   ``K0 = S^-1 H S^-1`` with ``H`` similar to the state matrix and ``S = diag(I, fill^(1/4) I)``
+   on the fuel states: a congruence, not a similarity, so its eigenvalues are not the closed
+   loop's and the mu route does not apply.  Such a piece is proved as the maps prove it, by a
+   block-diagonal Lyapunov matrix (:func:`_cell_proved`); before 2026-12-25 the mu sweep was run
+   on ``K0`` itself, which proved nothing about the closed loop there.  The determinant test
+   takes the fill-scaled form wherever the fuel sloshes: ``det K0 = det H / det(S)^2`` has the
+   sign of ``det H``.  The envelope is first split at the outermost fixity boundaries
+   (:func:`~.bnb.initial_cells`), as the maps are.
 5. **Branch and bound** (Roos & Biannic 2010, ONERA SMAC).  A cell not proved gets a witness
    search on the plain-float closed loop (:meth:`~.family.ClosedLoopFamily.point`, the one
    assembly: the sample grid of the maps, then a bounded local search); an unstable point is a
@@ -83,11 +90,20 @@ import numpy as np
 from ..parallel import executor_workers
 from ..threads import one_blas_thread
 from .aperiodic import Nonsingular, vertex_nonsingular
-from .bnb import MapContext, envelope_boundaries, initial_cells, local_witness_search, split_axis, witness_search
+from .bnb import (
+    MAX_VERTEX_COORDINATES,
+    MapContext,
+    envelope_boundaries,
+    initial_cells,
+    local_witness_search,
+    split_axis,
+    witness_search,
+)
 from .box import ParameterBox
 from .enclosure import MatrixEnclosure, enclose, norm2_bound
 from .family import CellPiece, ClosedLoopFamily, CustomFamily
 from .kyp import hurwitz_certificate
+from .lmi import decay_certificate
 from .lowband import prove_low_band
 from .realmu import LFTData, prove_mu_below
 
@@ -311,24 +327,53 @@ class EnvelopeProof:
         return max(bad, key=lambda c: c.eigenvalue.real) if bad else None  # type: ignore[union-attr]
 
 
+@dataclass(frozen=True)
+class _Outcome:
+    """What :func:`_cell_proved` found: proved, or why not, with what the split rule needs."""
+
+    proved: bool
+    why: str = ""
+    solves: int = 0
+    enc: MatrixEnclosure | None = None
+    piece: CellPiece | None = None
+    #: the determinant test that failed when the low band stopped at its test D
+    det: tuple[Nonsingular, CellLFT] | None = None
+
+
 def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, deadline: float,
-                 certify: bool = CERTIFY, low_band: bool = True, sequential: bool = SEQUENTIAL
-                 ) -> tuple[bool, str, int, MatrixEnclosure | None, CellPiece | None]:
-    """Every structure of the cell proved?  ``(proved, why, solves, enclosure that failed, its piece)``."""
+                 certify: bool = CERTIFY, low_band: bool = True, sequential: bool = SEQUENTIAL) -> _Outcome:
+    """Every structure of the cell proved?
+
+    The mu route needs matrices *similar* to the closed loop's.  The fill-scaled form of a cell
+    touching an empty tank is not: it is ``K0 = S^-1 H S^-1`` with ``H`` similar to the state
+    matrix and ``S = diag(I, fill^(1/4) I)`` (:mod:`.bnb`), a congruence, whose eigenvalues
+    differ (``tests/test_envelope_mu.py``).  Such a piece is proved as the maps prove it: a
+    block-diagonal Lyapunov matrix ``P`` commuting with ``S`` and ``He(P K0) < 0`` on every
+    member (:func:`~.lmi.decay_certificate`, re-checked at the vertices, the coordinates beyond
+    :data:`~.bnb.MAX_VERTEX_COORDINATES` folded into the remainder), so ``He(P H) = S He(P K0) S
+    < 0`` at each constant point with fill > 0.
+    """
     pieces = family.pieces(box, small_fill=True)
     if not pieces:
-        return False, "no closed-loop structure for the cell", 0, None, None
+        return _Outcome(False, "no closed-loop structure for the cell")
     solves = 0
     for piece in pieces:
         enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
         if not math.isfinite(enc.eps):
-            return False, "the enclosure is unbounded", solves, enc, piece
+            return _Outcome(False, "the enclosure is unbounded", solves, enc, piece)
+        if piece.blocks is not None:  # the congruent fill-scaled form near an empty tank (docstring)
+            cert = decay_certificate(enc.folded(MAX_VERTEX_COORDINATES), 0.0, blocks=piece.blocks)
+            solves += 1
+            if not cert.certified:
+                return _Outcome(False, f"near the empty tank: no block-diagonal Lyapunov certificate ({cert.status})",
+                                solves, enc, piece)
+            continue
         try:
             cl = cell_lft(enc)
             # the nominal of the cell's LFT (its state matrix as stored) proved Hurwitz: a re-checked
             # Lyapunov matrix or the exact Routh test (kyp.hurwitz_certificate), no tolerance
             if not hurwitz_certificate(np.asarray(cl.lft.A, dtype=float)):
-                return False, "the cell centre's matrix is not proved stable", solves, enc, piece
+                return _Outcome(False, "the cell centre's matrix is not proved stable", solves, enc, piece)
             if cl.lft.q == 0:
                 continue
             # certify=True: every frequency interval carries a re-checked generalized KYP certificate
@@ -344,18 +389,19 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
                 # (G0 + sum z_i G_i + Delta, |Delta| <= R; the dc-masked one has the same
                 # determinants), a convex subset of the LFT's real members that holds the cell, so
                 # the low band's segment argument runs inside it
-                det_ok = _det_positive(zcl).proved
-                lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det_ok)
+                det = _det_positive(zcl)
+                lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det.proved)
                 if lb is not None:
                     solves += lb.solves
                     if lb.proved:
                         continue
-                    return False, f"w = 0: {sw.reason}; low band: {lb.reason}", solves, enc, piece
+                    return _Outcome(False, f"w = 0: {sw.reason}; low band: {lb.reason}", solves, enc, piece,
+                                    (det, zcl) if lb.failed == "D" else None)
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
-            return False, f"numerical failure: {exc}", solves, enc, piece
+            return _Outcome(False, f"numerical failure: {exc}", solves, enc, piece)
         if not sw.proved:
-            return False, sw.reason, solves, enc, piece
-    return True, "", solves, None, None
+            return _Outcome(False, sw.reason, solves, enc, piece)
+    return _Outcome(True, "", solves)
 
 
 @dataclass(frozen=True)
@@ -383,21 +429,25 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
         return _decide_aperiodic(ctx, cell, depth, sequential)
     # the proof first: a proved cell has no unstable member, so its sample grid need not be
     # searched (the grid took a sixth of the time on the scheduled design)
-    ok, why, ns, enc, piece = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential)
-    if ok:
+    out = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential)
+    ns, enc, piece = out.solves, out.enc, out.piece
+    if out.proved:
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "certified", depth), None, ns)
     v, lam, th, z0 = witness_search(ctx, cell)
     if v > 1e-9:
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "violated", depth, dict(zip(cell.names, th, strict=True)),
                                       lam, "witness on the sample grid"), None, ns)
     if depth < ctx.max_depth and enc is not None and piece is not None and time.monotonic() < deadline:
-        return _Decision(None, split_axis(cell, box, enc, piece), ns)
+        # stopped at test D (a singular member not excluded): the determinant test's split rule
+        axis = (split_axis(cell, box, enc, piece) if out.det is None
+                else _aperiodic_split(cell, box, enc, piece, out.det[0], out.det[1]))
+        return _Decision(None, axis, ns)
     lv, llam, lth = local_witness_search(ctx, cell, z0)
     if math.isfinite(lv) and lv > 1e-9:
         wit = dict(zip(cell.names, lth, strict=True))
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "violated", depth, wit, llam,
                                       "witness from the local search"), None, ns)
-    return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note=why), None, ns)
+    return _Decision(EnvelopeCell(cell.lower, cell.upper, "inconclusive", depth, note=out.why), None, ns)
 
 
 def _decide_aperiodic(ctx: MapContext, cell: ParameterBox, depth: int, sequential: bool) -> _Decision:

@@ -478,8 +478,11 @@ class ClosedLoopFamily:
             an empty envelope tank use the fill-scaled form with a block-diagonal Lyapunov
             matrix (see :mod:`.bnb`).
         fill_scaled : bool
-            Every sloshing structure in the fill-scaled form, wherever the cell lies (a
-            similarity at each constant point: the determinant test of :mod:`.aperiodic`).
+            Every sloshing structure in the fill-scaled form, wherever the cell lies (for the
+            determinant test of :mod:`.aperiodic`).  The form is a congruence of the state
+            matrix, ``S^-1 H S^-1`` with ``H`` similar to it and ``S = diag(I, fill^(1/4) I)``
+            on the fuel states (:mod:`.bnb`): it keeps the sign of the determinant, not the
+            eigenvalues.
         """
         check_plant_parameters(box.names)
         coords, fixed, weights = box_coordinates(box)

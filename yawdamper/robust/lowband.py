@@ -235,6 +235,9 @@ class LowBand:
         Frequency-interval solves of the two sweeps.
     fixed : tuple of str
         Coordinates whose vertices the zero-frequency test enumerated.
+    failed : str
+        The test that failed: ``"C"`` (the nominal), ``"D"`` (no singular real member), ``"A"``
+        (the axis above ``r``) or ``"B"`` (the arc); empty when proved.
     """
 
     proved: bool
@@ -242,6 +245,7 @@ class LowBand:
     reason: str
     solves: int
     fixed: tuple[str, ...] = ()
+    failed: str = ""
 
 
 def prove_low_band(sys: LFTData, *, deadline: float | None = None, certify: bool = False,
@@ -258,18 +262,18 @@ def prove_low_band(sys: LFTData, *, deadline: float | None = None, certify: bool
     if r is None:
         return None
     if not hurwitz_certificate(np.asarray(sys.A, dtype=float)):
-        return LowBand(False, r, "the nominal is not proved stable", 0)
+        return LowBand(False, r, "the nominal is not proved stable", 0, failed="C")
     if zero_proved:
         zf = ZeroFrequency(True, "D by the determinant test (.aperiodic)", (), -math.inf)
     else:
         zf = zero_frequency(zero, reference=sys) if zero is not None else zero_frequency(sys)
     if not zf.proved:
-        return LowBand(False, r, zf.reason, 0, zf.fixed)
+        return LowBand(False, r, zf.reason, 0, zf.fixed, "D")
     a = prove_mu_below(sys, 1.0, deadline=deadline, certify=certify, w_min=r)
     if not a.proved:
-        return LowBand(False, r, f"axis above r = {r:.3g} rad/s: {a.reason}", a.solves)
+        return LowBand(False, r, f"axis above r = {r:.3g} rad/s: {a.reason}", a.solves, failed="A")
     arc = cayley(sys, r).balanced()
     b = prove_mu_below(arc, 1.0, deadline=deadline, certify=certify, w_min=1.0)
     if not b.proved:
-        return LowBand(False, r, f"arc |s| = {r:.3g}: {b.reason}", a.solves + b.solves)
+        return LowBand(False, r, f"arc |s| = {r:.3g}: {b.reason}", a.solves + b.solves, failed="B")
     return LowBand(True, r, "", a.solves + b.solves, zf.fixed)
