@@ -27,12 +27,13 @@ rounding margins (:func:`phi_margin`, including the error of ``M(jw0)`` from its
 strictly inside that of ``Phi < 0``), and the crossings of the Hamiltonian counted with their
 error bounds: every eigenvalue whose first-order error disc (``kappa``, ``||H||``, the rounding
 of ``R^-1``) meets the imaginary axis is a possible crossing, and the interval's ends are rounded
-outward by the radius; an eigenvalue not resolved to ``1e-8`` relative in double precision is
-recomputed in mpmath at 32, 64 and 128 digits, and an unresolved one gives no interval.  Samples
-of ``Phi`` inside the interval are a diagnostic (they reject, never accept).  What is *not*
-proved by this default route: the error bounds are first-order estimates (not a verified
-enclosure such as Rump's ``verifyeig``), and ``Phi`` is evaluated in floating point with the
-margins above, not in interval arithmetic.
+outward by the radius; when an eigenvalue is not resolved to ``1e-8`` relative in double
+precision, the Hamiltonian is formed in ball arithmetic and its eigenvalues enclosed by Arb at
+106, 212 and 424 bits (:func:`_crossings_arb`, a verified enclosure), and an unresolved one gives
+no interval.  Samples of ``Phi`` inside the interval are a diagnostic (they reject, never accept).
+What is *not* proved by this default route: the double-precision error bounds are first-order
+estimates (the verified enclosure is used only where they are large), and ``Phi`` is evaluated
+in floating point with the margins above, not in interval arithmetic.
 
 ``certify=True`` (:func:`prove_mu_below`) closes that gap: the Hamiltonian's interval is only a
 proposal, and each interval is accepted on a generalized KYP certificate (Iwasaki & Hara 2005) or
@@ -66,7 +67,7 @@ G_MAX = 1e4
 _EIG_IMAG_TOL = 1e-6
 #: ``R`` of the Hamiltonian is inverted in double precision only up to this condition number (the
 #: rounding of ``R^-1`` then perturbs ``H`` by about ``cond(R) u ||H||``, folded into the error
-#: bounds of :func:`_crossings`); above it the Hamiltonian is built in mpmath (:func:`_crossings_mp`).
+#: bounds of :func:`_crossings`); above it the Hamiltonian is built in ball arithmetic (:func:`_crossings_arb`).
 _R_COND_MAX = 1e8
 #: Unit roundoff of double precision.
 _U = float(np.finfo(float).eps) / 2
@@ -433,7 +434,7 @@ def _crossings(H: np.ndarray, cond_r: float = 1.0) -> tuple[np.ndarray, np.ndarr
     crossing, at ``|Im|`` give or take ``r`` (the caller rounds the interval ends outward).
     None when a bound is large: a near-defective cluster (a flat ``Phi`` with a quartic rise near
     ``w = 0`` made such clusters move by 0.03 rad/s in double precision, more than their own size),
-    where :func:`_crossings_mp` decides instead.
+    where :func:`_crossings_arb` decides instead (a verified enclosure).
 
     Returns
     -------
@@ -458,59 +459,68 @@ def _crossings(H: np.ndarray, cond_r: float = 1.0) -> tuple[np.ndarray, np.ndarr
     return np.abs(ev.imag[on]), err[on] + 1e-12 * np.maximum(1.0, np.abs(ev[on]))
 
 
-def _crossings_mp(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Dm: np.ndarray, Gm: np.ndarray,
-                  beta: float, eps: float, dps: int = 32, max_dps: int = 128
-                  ) -> tuple[np.ndarray, np.ndarray] | None:
-    """:func:`_crossings` with the Hamiltonian built and solved by mpmath at ``dps`` digits.
+def _crossings_arb(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Dm: np.ndarray, Gm: np.ndarray,
+                   beta: float, eps: float, prec: int = 106, max_prec: int = 424
+                   ) -> tuple[np.ndarray, np.ndarray] | None:
+    """:func:`_crossings` by a verified enclosure: the Hamiltonian in ball arithmetic, its eigenvalues by Arb.
 
-    The same error bound as there, at the working precision: ``r = 4 n kappa 10^-dps ||H||_F`` with
-    ``kappa`` from the mpmath left and right eigenvectors (the data ``A ... Gm`` are exact binary
-    numbers; ``H`` is formed at ``dps`` digits).  An eigenvalue whose disc meets the imaginary axis
-    is a possible crossing.  When a bound is not small against the eigenvalue (an ill-conditioned
-    cluster: the two-cart peer's Hamiltonians have ``||H||`` up to 1e15 and ``kappa`` up to 1e22),
-    the precision is doubled up to ``max_dps``; None if it is still not resolved (or ``R`` is
-    singular at that precision): no interval, never a guess.
+    The data ``A ... Gm`` are exact binary numbers; ``R``, ``R^-1`` (proved invertible or
+    refused) and the four blocks of the Hamiltonian of :func:`hamiltonian` are formed in complex
+    ball arithmetic at ``prec`` bits (python-flint's ``acb_mat``), so the ball matrix contains the
+    exact Hamiltonian of the data, and ``acb_mat.eig(multiple=True)`` (Arb,
+    ``acb_mat_eig_multiple``: van der Hoeven & Mourrain's certified refinement, clusters in
+    overlapping balls counted with multiplicity) returns balls that provably contain all its
+    eigenvalues.  An eigenvalue whose ball meets the imaginary axis (or lies within
+    ``_EIG_IMAG_TOL`` of it) is a possible crossing at ``|Im|`` give or take the ball's radius.
+    This replaced the mpmath Hamiltonian with first-order error bounds of earlier releases: a
+    proof, not an estimate, and 20 ms instead of seconds for an 18 x 18 Hamiltonian.  When the
+    eigenvalues cannot be isolated, ``R`` is not proved invertible, or a ball is not small
+    against its eigenvalue (``1e-8`` relative, as in double precision), the precision is doubled
+    up to ``max_prec`` bits; None if it is still not resolved: no interval, never a guess.
     """
-    import mpmath
+    import flint
 
-    with mpmath.workdps(dps):
-        def mm(X: np.ndarray) -> mpmath.matrix:
-            return mpmath.matrix(np.asarray(X, dtype=complex).tolist())
+    def mat(X: np.ndarray) -> flint.acb_mat:
+        Z = np.asarray(X, dtype=complex)
+        return flint.acb_mat([[flint.acb(float(z.real), float(z.imag)) for z in row] for row in Z])
 
-        Am, Bm, Cm, Dd, Ds, G = mm(A), mm(B), mm(C), mm(D), mm(Dm), mm(Gm)
-        q, n = D.shape[0], A.shape[0]
-        Dh = Dd.H
-        R = Dh * Ds * Dd - 1j * Dh * G + 1j * G * Dd - beta ** 2 * Ds + eps * mpmath.eye(q)
-        S = (Dh * Ds + 1j * G) * Cm
-        Q = Cm.T * Ds * Cm
+    def up(x: flint.arb) -> float:
+        return math.nextafter(float(x.abs_upper()), math.inf)
+
+    q, n = D.shape[0], A.shape[0]
+    with flint.ctx.workprec(prec):
+        Am, Bm, Cm, Dd, Ds, G = mat(A), mat(B), mat(C), mat(D), mat(Dm), mat(Gm)
+        Dh = Dd.conjugate().transpose()
+        j = flint.acb(0, 1)
+        R = Dh * Ds * Dd - j * (Dh * G) + j * (G * Dd) - (beta * beta) * Ds + eps * flint.acb_mat(q, q, 1)
+        S = (Dh * Ds + j * G) * Cm
+        Q = Cm.transpose() * Ds * Cm
+        Bt, Sh = Bm.transpose(), S.conjugate().transpose()
         try:
-            Ri = R ** -1
+            Ri = R.inv()
         except ZeroDivisionError:
-            return None if dps >= max_dps else _crossings_mp(A, B, C, D, Dm, Gm, beta, eps, 2 * dps, max_dps)
-        T1, T2 = Am - Bm * Ri * S, -Bm * Ri * Bm.T
-        T3, T4 = -Q + S.H * Ri * S, -Am.T + S.H * Ri * Bm.T
-        H = mpmath.zeros(2 * n, 2 * n)
-        for i in range(n):
-            for j in range(n):
-                H[i, j], H[i, n + j], H[n + i, j], H[n + i, n + j] = T1[i, j], T2[i, j], T3[i, j], T4[i, j]
-        ev, vl, vr = mpmath.eig(H, left=True, right=True)
-        nrm = mpmath.mnorm(H, "f")
-        unit = mpmath.mpf(10) ** (-dps)
-        cen, rad, bad = [], [], False
-        for i, e in enumerate(ev):
-            x = vr[:, i]
-            y = vl[i, :]
-            den = abs(sum(y[k] * x[k] for k in range(2 * n)))
-            kap = mpmath.norm(y) * mpmath.norm(x) / den if den > 0 else mpmath.inf
-            r = 4 * (2 * n) * kap * unit * nrm
-            if not mpmath.isfinite(r) or r > mpmath.mpf("1e-8") * max(1, abs(e)):
-                bad = True
-                break
-            if abs(e.real) <= r + _EIG_IMAG_TOL * max(1, abs(e)):
-                cen.append(float(abs(e.imag)))
-                rad.append(float(r) + 1e-12 * max(1.0, float(abs(e))))
-    if bad:
-        return None if dps >= max_dps else _crossings_mp(A, B, C, D, Dm, Gm, beta, eps, 2 * dps, max_dps)
+            return None if prec >= max_prec else _crossings_arb(A, B, C, D, Dm, Gm, beta, eps, 2 * prec, max_prec)
+        blocks = (Am - Bm * Ri * S, -(Bm * Ri * Bt), -Q + Sh * Ri * S, -Am.transpose() + Sh * Ri * Bt)
+        H = flint.acb_mat(2 * n, 2 * n)
+        for k, T in enumerate(blocks):
+            r0, c0 = (k // 2) * n, (k % 2) * n
+            for i in range(n):
+                for jj in range(n):
+                    H[r0 + i, c0 + jj] = T[i, jj]
+        try:
+            ev = H.eig(multiple=True)
+        except ValueError:
+            return None if prec >= max_prec else _crossings_arb(A, B, C, D, Dm, Gm, beta, eps, 2 * prec, max_prec)
+        cen, rad = [], []
+        for e in ev:
+            mag = up(abs(e))
+            r_re, r_im = up(e.real.rad()), up(e.imag.rad())
+            if not (math.isfinite(mag) and max(r_re, r_im) <= 1e-8 * max(1.0, mag)):
+                return None if prec >= max_prec else _crossings_arb(A, B, C, D, Dm, Gm, beta, eps, 2 * prec,
+                                                                    max_prec)
+            if abs(float(e.real.mid())) <= r_re + _EIG_IMAG_TOL * max(1.0, mag):
+                cen.append(abs(float(e.imag.mid())))
+                rad.append(r_im + 1e-12 * max(1.0, mag))  # the float midpoint's rounding, generously
     return np.array(cen, dtype=float), np.array(rad, dtype=float)
 
 
@@ -686,8 +696,8 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
     hsys, hD, hG, heps = (sys, Dm, Gm, eps) if certify else _unit_scaled(sys, Dm, Gm, eps)
     H, cond_r = _hamiltonian_cond(hsys, hD, hG, beta, heps)
     cr = _crossings(H, cond_r) if H is not None else None
-    if cr is None:  # ill-conditioned eigenvalues or R: the Hamiltonian built and solved in mpmath
-        cr = _crossings_mp(hsys.A, hsys.B, hsys.C, hsys.D, hD, hG, beta, heps)
+    if cr is None:  # ill-conditioned eigenvalues or R: the verified Hamiltonian in ball arithmetic
+        cr = _crossings_arb(hsys.A, hsys.B, hsys.C, hsys.D, hD, hG, beta, heps)
     if cr is None:
         return None, f"Hamiltonian eigenvalues not resolved at w0 = {w0:.6g} rad/s (error bounds too large)"
     c, r = cr

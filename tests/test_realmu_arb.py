@@ -1,0 +1,52 @@
+"""The verified Hamiltonian crossings of yawdamper.robust.realmu (``_crossings_arb``, Arb balls)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from yawdamper.robust import realmu
+from yawdamper.robust.realmu import LFTData
+
+
+def test_crossing_of_a_first_order_lag_is_enclosed():
+    """Closed form: ``M(s) = 1 / (s + 1)`` with ``D = 1``, ``G = 0``: ``Phi(w) + eps = 1 / (1 + w^2) -
+    beta^2 + eps`` vanishes at ``w* = sqrt(1 / (beta^2 - eps) - 1)``; the Hamiltonian's eigenvalues
+    are ``+-j w*``, and both enclosures hold it (radius at most 1e-9: the balls are ~1e-30 wide,
+    plus the 1e-12 relative slack)."""
+    A, B, C, D = (np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)))
+    beta, eps = 0.6, 0.01
+    cen, rad = realmu._crossings_arb(A, B, C, D, np.eye(1), np.zeros((1, 1)), beta, eps)
+    w = math.sqrt(1.0 / (beta ** 2 - eps) - 1.0)
+    assert cen.size == 2 and np.all(np.abs(cen - w) <= rad) and np.all(rad <= 1e-9)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_verified_crossings_agree_with_double_precision_where_it_resolves(seed):
+    """Oracle: on random stable LFTs (with and without feedthrough) the crossing frequencies of
+    the verified enclosure and of the double-precision Hamiltonian with first-order bounds agree
+    to the sum of their radii (both are enclosures of the same numbers when double resolves)."""
+    rng = np.random.default_rng(seed)
+    n, q = 6, 4
+    A = rng.standard_normal((n, n)) - 3.0 * np.eye(n)
+    B, C = rng.standard_normal((n, q)), rng.standard_normal((q, n))
+    D = np.zeros((q, q)) if seed < 3 else 0.1 * rng.standard_normal((q, q))
+    Dm, Gm = np.diag(rng.uniform(0.5, 2.0, q)), np.diag(rng.uniform(-0.5, 0.5, q))
+    beta, eps = 0.3 + 0.3 * seed, 1e-3
+    got = realmu._crossings_arb(A, B, C, D, Dm, Gm, beta, eps)
+    H = realmu.hamiltonian(LFTData(A, B, C, D, tuple((i,) for i in range(q)), tuple("abcd"), ()), Dm, Gm, beta, eps)
+    ref = realmu._crossings(H)
+    assert got is not None and ref is not None
+    (c1, r1), (c2, r2) = got, ref
+    assert c1.size == c2.size
+    i1, i2 = np.argsort(c1), np.argsort(c2)
+    assert np.all(np.abs(c1[i1] - c2[i2]) <= r1[i1] + r2[i2])
+
+
+def test_a_singular_r_gives_no_crossings_never_a_guess():
+    """``R = -beta^2 D + eps I`` singular (``eps = beta^2``, no feedthrough): not proved invertible
+    at any precision, so None (no interval), not a list of crossings."""
+    A, B, C, D = (np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)))
+    assert realmu._crossings_arb(A, B, C, D, np.eye(1), np.zeros((1, 1)), 0.5, 0.25) is None
