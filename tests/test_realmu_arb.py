@@ -24,10 +24,11 @@ def test_crossing_of_a_first_order_lag_is_enclosed():
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_verified_crossings_agree_with_double_precision_where_it_resolves(seed):
-    """Oracle: on random stable LFTs (with and without feedthrough) the crossing frequencies of
-    the verified enclosure and of the double-precision Hamiltonian with first-order bounds agree
-    to the sum of their radii (both are enclosures of the same numbers when double resolves)."""
+def test_verified_crossings_are_the_imaginary_eigenvalues_of_the_float_hamiltonian(seed):
+    """Oracle: on random stable LFTs (with and without feedthrough) the verified crossings are the
+    eigenvalues on the imaginary axis of the Hamiltonian formed and solved in floating point
+    (``realmu.hamiltonian``, ``numpy.linalg.eigvals``; tolerance 1e-7 of the largest modulus, the
+    float eigenvalues' own error on these well-conditioned matrices)."""
     rng = np.random.default_rng(seed)
     n, q = 6, 4
     A = rng.standard_normal((n, n)) - 3.0 * np.eye(n)
@@ -37,12 +38,13 @@ def test_verified_crossings_agree_with_double_precision_where_it_resolves(seed):
     beta, eps = 0.3 + 0.3 * seed, 1e-3
     got = realmu._crossings_arb(A, B, C, D, Dm, Gm, beta, eps)
     H = realmu.hamiltonian(LFTData(A, B, C, D, tuple((i,) for i in range(q)), tuple("abcd"), ()), Dm, Gm, beta, eps)
-    ref = realmu._crossings(H)
-    assert got is not None and ref is not None
-    (c1, r1), (c2, r2) = got, ref
-    assert c1.size == c2.size
-    i1, i2 = np.argsort(c1), np.argsort(c2)
-    assert np.all(np.abs(c1[i1] - c2[i2]) <= r1[i1] + r2[i2])
+    ev = np.linalg.eigvals(H)
+    tol = 1e-7 * float(np.abs(ev).max())
+    ref = np.sort(np.abs(ev.imag[np.abs(ev.real) <= tol]))
+    assert got is not None and ref.size > 0
+    cen, rad = got
+    assert cen.size == ref.size and np.all(rad <= 1e-9 * max(1.0, float(cen.max())))
+    assert np.allclose(np.sort(cen), ref, rtol=0, atol=tol)
 
 
 def test_a_singular_r_gives_no_crossings_never_a_guess():

@@ -64,8 +64,7 @@ def test_hamiltonian_crossings_are_the_sign_changes_of_phi():
     Dm[0, 1], Dm[1, 0] = 0.2 + 0.1j, 0.2 - 0.1j
     Gm = np.zeros((3, 3), complex)
     Gm[0, 0], Gm[2, 2], Gm[0, 1], Gm[1, 0] = 0.3, -0.2, 0.1j, -0.1j
-    H = realmu.hamiltonian(sysd, Dm, Gm, 1.5, 0.01)
-    w, _radii = realmu._crossings(H)
+    w, _radii = realmu._crossings_arb(sysd.A, sysd.B, sysd.C, sysd.D, Dm, Gm, 1.5, 0.01)
     ws = np.linspace(0, 20, 20001)
     f = [np.linalg.eigvalsh(realmu.phi(realmu.frequency_response(sysd, x), Dm, Gm, 1.5) + 0.01 * np.eye(q)).max()
          for x in ws]

@@ -70,8 +70,8 @@ What is proved and what is not: the nominal of every cell's LFT is proved Hurwit
 certificate (:func:`~.kyp.hurwitz_certificate`); the enclosure is interval arithmetic with its
 coordinates rounded outward; the LFT is built from it with the factorization residual bounded as
 above; the balancing similarity is by powers of two (exact).  The frequency intervals of
-:func:`~.realmu.prove_mu_below` rest on its stated limits (first-order error bounds on the
-Hamiltonian's eigenvalues, ``Phi`` in floating point with rounding margins): the certify mode
+:func:`~.realmu.prove_mu_below` rest on its stated limits (``Phi(w0)`` in floating point with
+rounding margins; the Hamiltonian's eigenvalues are a verified Arb enclosure): the certify mode
 (:data:`CERTIFY`), which would make them re-checked GKYP certificates, proves no cell of the 747
 loop yet.  Nothing is sampled in a proof.
 """
@@ -82,7 +82,7 @@ import math
 import time
 from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -101,7 +101,7 @@ from .bnb import (
 )
 from .box import ParameterBox
 from .enclosure import MatrixEnclosure, enclose, norm2_bound
-from .family import CellPiece, ClosedLoopFamily, CustomFamily
+from .family import CellPiece, ClosedLoopFamily, CustomFamily, Structure
 from .kyp import hurwitz_certificate
 from .lmi import decay_certificate
 from .lowband import prove_low_band
@@ -109,7 +109,7 @@ from .realmu import LFTData, prove_mu_below
 
 #: Whether every frequency interval must carry a re-checked GKYP certificate (:mod:`.kyp`).  Off:
 #: on the 747 cells the certify mode proves no cell (its GKYP LMIs fail near w = 0, as on the
-#: stiff two-cart peer), so the intervals rest on the Hamiltonian's first-order error bounds.
+#: stiff two-cart peer), so the intervals rest on ``Phi(w0)`` in floating point with rounding margins.
 CERTIFY = False
 #: The default of :func:`prove_envelope`'s ``sequential``: the cells enclosed by the sequential mean
 #: value form (:func:`~.enclosure.enclose`).
@@ -119,6 +119,8 @@ __all__ = ["CERTIFY", "SEQUENTIAL", "CellLFT", "cell_lft", "dc_columns", "Envelo
            "prove_envelope", "Test", "crossed", "rightmost"]
 
 _U = 2.0 ** -53
+#: Lyapunov matrices per structure, passed from a cell to its children.
+Hints = dict[Structure, np.ndarray]
 _RANK_RTOL = 1e-10
 _WEIGHT_FLOOR = 1e-3
 
@@ -338,10 +340,13 @@ class _Outcome:
     piece: CellPiece | None = None
     #: the determinant test that failed when the low band stopped at its test D
     det: tuple[Nonsingular, CellLFT] | None = None
+    #: Lyapunov matrices of the fill-scaled pieces (candidates for the children)
+    hints: Hints = field(default_factory=dict)
 
 
 def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, deadline: float,
-                 certify: bool = CERTIFY, low_band: bool = True, sequential: bool = SEQUENTIAL) -> _Outcome:
+                 certify: bool = CERTIFY, low_band: bool = True, sequential: bool = SEQUENTIAL,
+                 hints: Hints | None = None, refute: bool = False) -> _Outcome:
     """Every structure of the cell proved?
 
     The mu route needs matrices *similar* to the closed loop's.  The fill-scaled form of a cell
@@ -351,22 +356,31 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
     block-diagonal Lyapunov matrix ``P`` commuting with ``S`` and ``He(P K0) < 0`` on every
     member (:func:`~.lmi.decay_certificate`, re-checked at the vertices, the coordinates beyond
     :data:`~.bnb.MAX_VERTEX_COORDINATES` folded into the remainder), so ``He(P H) = S He(P K0) S
-    < 0`` at each constant point with fill > 0.
+    < 0`` at each constant point with fill > 0.  ``hints``: the parent's matrices, tried first
+    (re-checked at every vertex like any candidate: 0.45 s of SDP saved per cell where one holds).
+    ``refute``: skip that SDP where a member of the enclosure is unstable (above the depth limit).
     """
     pieces = family.pieces(box, small_fill=True)
     if not pieces:
         return _Outcome(False, "no closed-loop structure for the cell")
     solves = 0
+    found: Hints = {}
     for piece in pieces:
         enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
         if not math.isfinite(enc.eps):
-            return _Outcome(False, "the enclosure is unbounded", solves, enc, piece)
+            return _Outcome(False, "the enclosure is unbounded", solves, enc, piece, hints=found)
         if piece.blocks is not None:  # the congruent fill-scaled form near an empty tank (docstring)
-            cert = decay_certificate(enc.folded(MAX_VERTEX_COORDINATES), 0.0, blocks=piece.blocks)
+            h = (hints or {}).get(piece.structure)
+            # refute: a member of the enclosure with Re >= 0 means no P exists, so the SDP (0.45 s)
+            # is skipped and the cell split (lmi.decay_refutation; it never certifies)
+            cert = decay_certificate(enc.folded(MAX_VERTEX_COORDINATES), 0.0, blocks=piece.blocks,
+                                     hints=() if h is None else (h,), refute=refute)
             solves += 1
+            if cert.P is not None:
+                found[piece.structure] = cert.P
             if not cert.certified:
                 return _Outcome(False, f"near the empty tank: no block-diagonal Lyapunov certificate ({cert.status})",
-                                solves, enc, piece)
+                                solves, enc, piece, hints=found)
             continue
         try:
             cl = cell_lft(enc)
@@ -411,10 +425,11 @@ class _Decision:
     cell: EnvelopeCell | None
     split: int | None
     solves: int
+    hints: Hints = field(default_factory=dict)
 
 
 def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, low_band: bool,
-            sequential: bool, test: Test = "stability") -> _Decision:
+            sequential: bool, test: Test = "stability", hints: Hints | None = None) -> _Decision:
     """One cell of :func:`prove_envelope`: proof, witness search, split or give up (picklable, for a worker).
 
     ``time_left`` is relative (seconds from now), so that a worker of another process (or
@@ -429,7 +444,8 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
         return _decide_aperiodic(ctx, cell, depth, sequential)
     # the proof first: a proved cell has no unstable member, so its sample grid need not be
     # searched (the grid took a sixth of the time on the scheduled design)
-    out = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential)
+    out = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential, hints=hints,
+                       refute=depth < ctx.max_depth)
     ns, enc, piece = out.solves, out.enc, out.piece
     if out.proved:
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "certified", depth), None, ns)
@@ -441,7 +457,7 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
         # stopped at test D (a singular member not excluded): the determinant test's split rule
         axis = (split_axis(cell, box, enc, piece) if out.det is None
                 else _aperiodic_split(cell, box, enc, piece, out.det[0], out.det[1]))
-        return _Decision(None, axis, ns)
+        return _Decision(None, axis, ns, out.hints)
     lv, llam, lth = local_witness_search(ctx, cell, z0)
     if math.isfinite(lv) and lv > 1e-9:
         wit = dict(zip(cell.names, lth, strict=True))
@@ -529,7 +545,7 @@ def _aperiodic_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosur
 
 
 @one_blas_thread
-def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool, bool, Test]) -> _Decision:
+def _decide_task(args: tuple[MapContext, ParameterBox, int, float, bool, bool, Test, Hints]) -> _Decision:
     """:func:`_decide` of one argument tuple (the executor's task)."""
     return _decide(*args)
 
@@ -577,7 +593,7 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
         if isinstance(family, ClosedLoopFamily) and "dihedral" in box.names:
             bds = envelope_boundaries(family.plant, family.tanks, box.value("dihedral", 0.0))
             initial = initial_cells(box, bds)
-    stack: list[tuple[ParameterBox, int]] = [(c, 0) for c in reversed(list(initial))]
+    stack: list[tuple[ParameterBox, int, Hints]] = [(c, 0, {}) for c in reversed(list(initial))]
     done: list[EnvelopeCell] = []
     solves = 0
     status: Status = "certified"
@@ -587,7 +603,7 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
         solves += d.solves
         if d.split is not None:
             a, b = cell.split(d.split)
-            stack.extend([(b, depth + 1), (a, depth + 1)])
+            stack.extend([(b, depth + 1, d.hints), (a, depth + 1, d.hints)])
             return
         assert d.cell is not None
         done.append(d.cell)
@@ -598,25 +614,26 @@ def prove_envelope(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, *
 
     if executor is None:
         while stack and status != "violated":
-            cell, depth = stack.pop()
-            take(cell, depth, _decide(ctx, cell, depth, deadline - time.monotonic(), low_band, sequential, test))
+            cell, depth, hints = stack.pop()
+            take(cell, depth, _decide(ctx, cell, depth, deadline - time.monotonic(), low_band, sequential, test,
+                                      hints))
     else:
         width = max(1, executor_workers(executor))
-        running: dict[Future[_Decision], tuple[ParameterBox, int]] = {}
+        running: dict[Future[_Decision], tuple[ParameterBox, int, Hints]] = {}
         while (stack or running) and status != "violated":
             while stack and len(running) < width:
-                cell, depth = stack.pop()
-                task = (ctx, cell, depth, deadline - time.monotonic(), low_band, sequential, test)
-                running[executor.submit(_decide_task, task)] = (cell, depth)
+                cell, depth, hints = stack.pop()
+                task = (ctx, cell, depth, deadline - time.monotonic(), low_band, sequential, test, hints)
+                running[executor.submit(_decide_task, task)] = (cell, depth, hints)
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for f in finished:
-                cell, depth = running.pop(f)
+                cell, depth, _h = running.pop(f)
                 take(cell, depth, f.result())
-        for f, (cell, depth) in running.items():  # refuted: the others are not waited for
+        for f, entry in running.items():  # refuted: the others are not waited for
             f.cancel()
-            stack.append((cell, depth))
+            stack.append(entry)
     if status == "violated":
-        for c, d in stack:  # not decided: the box is refuted anyway
+        for c, d, _h in stack:  # not decided: the box is refuted anyway
             done.append(EnvelopeCell(c.lower, c.upper, "inconclusive", d, note="not examined (refuted elsewhere)"))
     return EnvelopeProof(status, tuple(done), box.names, time.monotonic() - t0, solves)
 

@@ -51,8 +51,8 @@ to prove a cell that the plain test at ``w = 0`` could not (random LFTs, the 747
 brings the failing cells closer (largest D-G eigenvalue 0.0006 against 0.16) and is kept, tested
 for soundness on its own.
 
-What is proved and at what level: the same as the sweeps of :mod:`.realmu` (the Hamiltonian's
-first-order eigenvalue error bounds).  The Cayley realization is formed in floating point: its
+What is proved and at what level: the same as the sweeps of :mod:`.realmu` (``Phi(w0)`` in
+floating point with rounding margins).  The Cayley realization is formed in floating point: its
 rounding (about ``cond(r I + A) u`` relative) is of the order the sweep's bounds already allow
 for; the eigenvalue count of C uses the same first-order bounds (each eigenvalue's disc of radius
 ``4 n kappa u ||A||`` must lie on one side of the circle).

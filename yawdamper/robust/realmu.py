@@ -24,16 +24,14 @@ sweep (:func:`prove_mu_below`) covers ``[0, inf]`` with such intervals.
 Every interval is re-checked from the returned numbers: ``D > 0`` and ``Phi(w0) < 0`` with
 rounding margins (:func:`phi_margin`, including the error of ``M(jw0)`` from its solve), a slack
 ``eps`` kept out of the crossing computation (the interval is that of ``Phi + eps I < 0``,
-strictly inside that of ``Phi < 0``), and the crossings of the Hamiltonian counted with their
-error bounds: every eigenvalue whose first-order error disc (``kappa``, ``||H||``, the rounding
-of ``R^-1``) meets the imaginary axis is a possible crossing, and the interval's ends are rounded
-outward by the radius; when an eigenvalue is not resolved to ``1e-8`` relative in double
-precision, the Hamiltonian is formed in ball arithmetic and its eigenvalues enclosed by Arb at
-106, 212 and 424 bits (:func:`_crossings_arb`, a verified enclosure), and an unresolved one gives
-no interval.  Samples of ``Phi`` inside the interval are a diagnostic (they reject, never accept).
-What is *not* proved by this default route: the double-precision error bounds are first-order
-estimates (the verified enclosure is used only where they are large), and ``Phi`` is evaluated
-in floating point with the margins above, not in interval arithmetic.
+strictly inside that of ``Phi < 0``), and the crossings of the Hamiltonian by a verified
+enclosure: the Hamiltonian formed in ball arithmetic from the exact binary data and its
+eigenvalues enclosed by Arb at 106, 212 and 424 bits (:func:`_crossings_arb`); every eigenvalue
+whose ball meets the imaginary axis is a possible crossing, and the interval's ends are rounded
+outward by the radius; an unresolved one gives no interval.  Samples of ``Phi`` inside the
+interval are a diagnostic (they reject, never accept).  What is *not* proved by this default
+route: ``Phi(w0) < 0`` is evaluated in floating point with the margins above (the error of
+``M(j w0)`` estimated from ``cond(j w0 I - A)``), not in interval arithmetic.
 
 ``certify=True`` (:func:`prove_mu_below`) closes that gap: the Hamiltonian's interval is only a
 proposal, and each interval is accepted on a generalized KYP certificate (Iwasaki & Hara 2005) or
@@ -65,9 +63,7 @@ __all__ = ["LFTData", "MuInterval", "MuSweep", "hamiltonian", "dg_scaling", "pro
 D_MIN = 1e-7   # D >= D_MIN I (bounded condition number of the scaling)
 G_MAX = 1e4
 _EIG_IMAG_TOL = 1e-6
-#: ``R`` of the Hamiltonian is inverted in double precision only up to this condition number (the
-#: rounding of ``R^-1`` then perturbs ``H`` by about ``cond(R) u ||H||``, folded into the error
-#: bounds of :func:`_crossings`); above it the Hamiltonian is built in ball arithmetic (:func:`_crossings_arb`).
+#: :func:`hamiltonian` (floating point) refuses an ``R`` of larger condition number.
 _R_COND_MAX = 1e8
 #: Unit roundoff of double precision.
 _U = float(np.finfo(float).eps) / 2
@@ -395,18 +391,6 @@ def hamiltonian(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, eps: 
     return np.vstack([top, bot])
 
 
-def _hamiltonian_cond(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, eps: float
-                      ) -> tuple[np.ndarray | None, float]:
-    """:func:`hamiltonian` and the condition number of its ``R`` (inf when ``R`` is singular)."""
-    q = sys.q
-    Dh = sys.D.conj().T
-    R = Dh @ Dm @ sys.D - 1j * Dh @ Gm + 1j * Gm @ sys.D - beta ** 2 * Dm + eps * np.eye(q)
-    cond_r = float(np.linalg.cond(0.5 * (R + R.conj().T)))
-    if not math.isfinite(cond_r) or cond_r > _R_COND_MAX:
-        return None, cond_r
-    return hamiltonian(sys, Dm, Gm, beta, eps), cond_r
-
-
 def eigenvalue_bounds(X: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Eigenvalues of ``X`` and their first-order error bounds ``4 n kappa u ||X||_F``.
 
@@ -424,45 +408,10 @@ def eigenvalue_bounds(X: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     return ev, 4.0 * X.shape[0] * kappa * _U * float(np.linalg.norm(X, "fro"))
 
 
-def _crossings(H: np.ndarray, cond_r: float = 1.0) -> tuple[np.ndarray, np.ndarray] | None:
-    """Crossing frequencies ``w >= 0`` of the imaginary axis by eigenvalues of ``H``, with error radii.
-
-    Each eigenvalue's first-order error bound ``r = 4 n kappa u ||H||_F (1 + cond_r)`` (``kappa``
-    from its left and right eigenvectors; ``cond_r`` the condition number of the ``R`` inverted to
-    build ``H``, whose rounding perturbs ``H`` by about ``cond_r u ||H||``) decides: an eigenvalue
-    whose disc of radius ``r`` meets the imaginary axis (or within ``_EIG_IMAG_TOL``) is a possible
-    crossing, at ``|Im|`` give or take ``r`` (the caller rounds the interval ends outward).
-    None when a bound is large: a near-defective cluster (a flat ``Phi`` with a quartic rise near
-    ``w = 0`` made such clusters move by 0.03 rad/s in double precision, more than their own size),
-    where :func:`_crossings_arb` decides instead (a verified enclosure).
-
-    Returns
-    -------
-    (ndarray, ndarray) or None
-        Centres ``|Im lambda|`` and radii.
-    """
-    import scipy.linalg as sla
-
-    if not np.all(np.isfinite(H)):
-        return None
-    # a diagonal similarity by powers of two (exact; LAPACK's gebal, as geevx balances): the
-    # eigenvalues are those of H, and an entrywise-relative rounding of H stays entrywise relative
-    H = sla.matrix_balance(H, permute=False)[0]
-    bounds = eigenvalue_bounds(H)
-    if bounds is None:
-        return None
-    ev, err = bounds
-    err = err * (1.0 + cond_r)
-    if np.any(err > 1e-7 * np.maximum(1.0, np.abs(ev))):
-        return None
-    on = np.abs(ev.real) <= err + _EIG_IMAG_TOL * np.maximum(1.0, np.abs(ev))
-    return np.abs(ev.imag[on]), err[on] + 1e-12 * np.maximum(1.0, np.abs(ev[on]))
-
-
 def _crossings_arb(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Dm: np.ndarray, Gm: np.ndarray,
                    beta: float, eps: float, prec: int = 106, max_prec: int = 424
                    ) -> tuple[np.ndarray, np.ndarray] | None:
-    """:func:`_crossings` by a verified enclosure: the Hamiltonian in ball arithmetic, its eigenvalues by Arb.
+    """Crossing frequencies ``w >= 0`` of the imaginary axis by the Hamiltonian's eigenvalues, verified.
 
     The data ``A ... Gm`` are exact binary numbers; ``R``, ``R^-1`` (proved invertible or
     refused) and the four blocks of the Hamiltonian of :func:`hamiltonian` are formed in complex
@@ -471,12 +420,23 @@ def _crossings_arb(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, D
     ``acb_mat_eig_multiple``: van der Hoeven & Mourrain's certified refinement, clusters in
     overlapping balls counted with multiplicity) returns balls that provably contain all its
     eigenvalues.  An eigenvalue whose ball meets the imaginary axis (or lies within
-    ``_EIG_IMAG_TOL`` of it) is a possible crossing at ``|Im|`` give or take the ball's radius.
-    This replaced the mpmath Hamiltonian with first-order error bounds of earlier releases: a
-    proof, not an estimate, and 20 ms instead of seconds for an 18 x 18 Hamiltonian.  When the
-    eigenvalues cannot be isolated, ``R`` is not proved invertible, or a ball is not small
-    against its eigenvalue (``1e-8`` relative, as in double precision), the precision is doubled
-    up to ``max_prec`` bits; None if it is still not resolved: no interval, never a guess.
+    ``_EIG_IMAG_TOL`` of it) is a possible crossing at ``|Im|`` give or take the ball's radius
+    (the caller rounds the interval ends outward).  When the eigenvalues cannot be isolated,
+    ``R`` is not proved invertible, or a ball is not small against its eigenvalue (``1e-8``
+    relative), the precision is doubled up to ``max_prec`` bits; None if it is still not
+    resolved: no interval, never a guess.
+
+    History: until 2026-12-25 the crossings came from the double-precision eigenvalues with
+    first-order error bounds ``4 n kappa u ||H||_F``, and from an mpmath Hamiltonian with the
+    same bounds at 32-128 digits where those were large (a near-defective cluster near ``w =
+    0`` moved by 0.03 rad/s in double precision).  Both were estimates; this enclosure is a
+    proof, took no measurable time more on the envelope proof (k = 1/4: 21.2 s against 23.1 s)
+    and 4 ms instead of 0.2-0.3 s where mpmath was needed (the two-cart peer 24.6 s -> 1.2 s).
+
+    Returns
+    -------
+    (ndarray, ndarray) or None
+        Centres ``|Im lambda|`` and radii.
     """
     import flint
 
@@ -694,12 +654,10 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
         return None, f"no D-G scaling at w = {w0:.6g} rad/s (max eig {lam:.3g}, rounding margin {gamma:.2g})"
     eps = -0.5 * lam
     hsys, hD, hG, heps = (sys, Dm, Gm, eps) if certify else _unit_scaled(sys, Dm, Gm, eps)
-    H, cond_r = _hamiltonian_cond(hsys, hD, hG, beta, heps)
-    cr = _crossings(H, cond_r) if H is not None else None
-    if cr is None:  # ill-conditioned eigenvalues or R: the verified Hamiltonian in ball arithmetic
-        cr = _crossings_arb(hsys.A, hsys.B, hsys.C, hsys.D, hD, hG, beta, heps)
+    # the crossings of the Hamiltonian by a verified enclosure (Arb balls, :func:`_crossings_arb`)
+    cr = _crossings_arb(hsys.A, hsys.B, hsys.C, hsys.D, hD, hG, beta, heps)
     if cr is None:
-        return None, f"Hamiltonian eigenvalues not resolved at w0 = {w0:.6g} rad/s (error bounds too large)"
+        return None, f"Hamiltonian eigenvalues not resolved at w0 = {w0:.6g} rad/s (not isolated at 424 bits)"
     c, r = cr
     # the proposed interval's ends rounded outward: a crossing is anywhere in [c - r, c + r]
     if math.isinf(w0):
@@ -751,7 +709,8 @@ def prove_mu_below(sys: LFTData, beta: float = 1.0, *, max_solves: int = 300,
     ``certify=True``: every interval must carry a generalized KYP certificate re-checked with
     rigorous rounding-error bounds (:mod:`.kyp`); the Hamiltonian's interval is then only a
     proposal, and an interval without a passed certificate ends the sweep, not proved.  Without
-    it the intervals rest on the Hamiltonian's first-order eigenvalue error bounds.
+    it the intervals rest on the verified enclosure of the Hamiltonian's eigenvalues and on ``Phi(w0)``
+    in floating point with rounding margins.
     """
     blocks = sys.blocks
     ints: list[MuInterval] = []
