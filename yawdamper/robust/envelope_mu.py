@@ -105,7 +105,7 @@ from .family import CellPiece, ClosedLoopFamily, CustomFamily, Structure
 from .kyp import hurwitz_certificate
 from .lmi import decay_certificate
 from .lowband import prove_low_band
-from .realmu import LFTData, prove_mu_below
+from .realmu import LFTData, dg_scaling, frequency_response, prove_mu_below
 
 #: Whether every frequency interval must carry a re-checked GKYP certificate (:mod:`.kyp`).  Off:
 #: on the 747 cells the certify mode proves no cell (its GKYP LMIs fail near w = 0, as on the
@@ -342,6 +342,8 @@ class _Outcome:
     det: tuple[Nonsingular, CellLFT] | None = None
     #: Lyapunov matrices of the fill-scaled pieces (candidates for the children)
     hints: Hints = field(default_factory=dict)
+    #: the LFT whose whole-axis sweep failed at ``w > 0`` and the frequency where it stopped
+    where: tuple[LFTData, float] | None = None
 
 
 def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, deadline: float,
@@ -414,7 +416,8 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
             return _Outcome(False, f"numerical failure: {exc}", solves, enc, piece)
         if not sw.proved:
-            return _Outcome(False, sw.reason, solves, enc, piece)
+            return _Outcome(False, sw.reason, solves, enc, piece,
+                            where=None if sw.failed_at is None else (bal, sw.failed_at))
     return _Outcome(True, "", solves)
 
 
@@ -455,8 +458,12 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
                                       lam, "witness on the sample grid"), None, ns)
     if depth < ctx.max_depth and enc is not None and piece is not None and time.monotonic() < deadline:
         # stopped at test D (a singular member not excluded): the determinant test's split rule
-        axis = (split_axis(cell, box, enc, piece) if out.det is None
-                else _aperiodic_split(cell, box, enc, piece, out.det[0], out.det[1]))
+        if out.det is not None:
+            axis = _aperiodic_split(cell, box, enc, piece, out.det[0], out.det[1])
+        elif out.where is not None:
+            axis = _mu_split(cell, box, enc, piece, *out.where)
+        else:
+            axis = split_axis(cell, box, enc, piece)
         return _Decision(None, axis, ns, out.hints)
     lv, llam, lth = local_witness_search(ctx, cell, z0)
     if math.isfinite(lv) and lv > 1e-9:
@@ -542,6 +549,54 @@ def _aperiodic_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosur
         if rel(ax) * 64 < rel(top):
             ax = top
     return ax
+
+
+def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piece: CellPiece, lft: LFTData,
+              w: float) -> int:
+    """Axis to split where a frequency sweep failed: the coordinate whose range matters most there.
+
+    At the failing frequency, each real block's channels and the remainder block's are scaled by
+    1/2 in turn (the coordinate's range halved, in the upper LFT) and the D-G test's largest
+    eigenvalue recomputed; the block that lowers it most names the axis (the remainder block:
+    the coordinate of largest remainder share).  Roos & Biannic's SMAC splits by such a
+    sensitivity; a heuristic only (which axis is split never affects soundness).  Falls back to
+    :func:`~.bnb.split_axis`.  No axis may shrink below 1/64 of the widest (relative to the root).
+
+    Measured on the scheduled design (the whole envelope, 60-100 s, one process): at k = 1, where
+    the cells fail near the slosh mode (0.30 rad/s), 3.4 % of the volume certified against 0.5 %
+    with the enclosure-share rule; at k = 3/8 (the cells fail in the low band) 10.9 % against
+    11.1 %, the same.  Used for the whole-axis sweep only (on the low band's it changed nothing).
+    """
+    M = frequency_response(lft, w)
+    base = dg_scaling(M, lft.blocks, 1.0, full=lft.full)
+    if base is None or not math.isfinite(w):
+        return split_axis(cell, root, enc, piece)
+    gains: dict[str, float] = {}
+    groups = [(n, b) for n, b in zip(lft.names, lft.blocks, strict=True)] + [("", fb) for fb in lft.full]
+    for name, chans in groups:
+        s = np.ones(lft.q)
+        s[list(chans)] = 0.5
+        sc = dg_scaling(s[:, None] * M, lft.blocks, 1.0, full=lft.full)
+        if sc is None:
+            continue
+        if not name:  # the remainder: its largest share
+            shares = {c.name: float(enc.remainder_parts[j + 1]) for j, c in enumerate(enc.coordinates)}
+            name = max(shares, key=shares.__getitem__) if shares else ""
+        gains[name] = max(gains.get(name, -math.inf), base[2] - sc[2])
+
+    def rel(i: int) -> float:
+        span = root.upper[i] - root.lower[i]
+        return (cell.upper[i] - cell.lower[i]) / span if span > 0 else 0.0
+
+    widest = max(rel(i) for i in range(len(cell.names)))
+    for name in sorted(gains, key=lambda n: -gains[n]):
+        wts = piece.axis_weights.get(name)
+        if wts is None:
+            continue
+        axes = [int(i) for i in np.nonzero(np.asarray(wts))[0] if rel(int(i)) * 64 >= widest]
+        if axes:
+            return max(axes, key=rel)
+    return split_axis(cell, root, enc, piece)
 
 
 @one_blas_thread
