@@ -52,3 +52,20 @@ def test_a_singular_r_gives_no_crossings_never_a_guess():
     at any precision, so None (no interval), not a list of crossings."""
     A, B, C, D = (np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)))
     assert realmu._crossings_arb(A, B, C, D, np.eye(1), np.zeros((1, 1)), 0.5, 0.25) is None
+
+
+def test_eigenvalue_balls_refuse_a_jordan_block_and_hold_the_float_eigenvalues():
+    """Verified discs: an exact 3 x 3 Jordan block (a defective eigenvalue, where first-order
+    bounds say nothing) is refused, None, never a guess; perturbed by 1e-6 in its corner (three
+    eigenvalues about 0.01 apart) and on a random matrix, every float eigenvalue lies in a disc
+    (tolerance 1e-9 relative: the float eigenvalues' own error)."""
+    J = np.array([[-0.5, 1.0, 0.0], [0.0, -0.5, 1.0], [0.0, 0.0, -0.5]])
+    assert realmu.eigenvalue_balls(J) is None
+    J[2, 0] = 1e-6
+    for X in (J, np.random.default_rng(5).standard_normal((7, 7))):
+        got = realmu.eigenvalue_balls(X)
+        assert got is not None
+        c, r = got
+        assert c.size == X.shape[0]
+        for lam in np.linalg.eigvals(X):
+            assert np.min(np.abs(c - lam) - r) <= 1e-9 * max(1.0, abs(lam))

@@ -54,8 +54,8 @@ for soundness on its own.
 What is proved and at what level: the same as the sweeps of :mod:`.realmu` (``Phi(w0)`` in
 floating point with rounding margins).  The Cayley realization is formed in floating point: its
 rounding (about ``cond(r I + A) u`` relative) is of the order the sweep's bounds already allow
-for; the eigenvalue count of C uses the same first-order bounds (each eigenvalue's disc of radius
-``4 n kappa u ||A||`` must lie on one side of the circle).
+for; the eigenvalue count of C is verified (each eigenvalue's Arb disc,
+:func:`~.realmu.eigenvalue_balls`, must lie on one side of the circle).
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kyp import hurwitz_certificate
-from .realmu import LFTData, dg_scaling, eigenvalue_bounds, frequency_response, m_error, phi_margin, prove_mu_below
+from .realmu import LFTData, dg_scaling, eigenvalue_balls, frequency_response, m_error, phi_margin, prove_mu_below
 
 __all__ = ["cayley", "low_band_radius", "ZeroFrequency", "zero_frequency", "LowBand", "prove_low_band"]
 
@@ -101,10 +101,10 @@ def low_band_radius(A: np.ndarray, gap: float = 4.0) -> float | None:
     """``r`` between the smallest and the next eigenvalue magnitude of ``A`` (geometric mean).
 
     None unless the smallest is real and the next is at least ``gap`` times farther out (then a
-    whole-axis sweep is the better test), or when an eigenvalue's first-order error disc meets
-    the circle.
+    whole-axis sweep is the better test), or when an eigenvalue's verified disc
+    (:func:`~.realmu.eigenvalue_balls`, Arb) meets the circle: the count of test C is proved.
     """
-    bounds = eigenvalue_bounds(A)
+    bounds = eigenvalue_balls(A)
     if bounds is None or bounds[0].size < 2:
         return None
     ev, err = bounds

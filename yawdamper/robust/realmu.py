@@ -53,12 +53,14 @@ import cvxpy as cp
 import numpy as np
 
 if TYPE_CHECKING:
+    import flint
+
     from .dgsolve import DiagonalDG, DirectDG
 from .kyp import BallCover, KYPCertificate, ball_cover, gkyp_certificate
 from .solver import is_solver_failure
 
 __all__ = ["LFTData", "MuInterval", "MuSweep", "hamiltonian", "dg_scaling", "prove_mu_below", "frequency_response",
-           "eigenvalue_bounds", "phi_margin", "m_error"]
+           "eigenvalue_balls", "phi_margin", "m_error"]
 
 D_MIN = 1e-7   # D >= D_MIN I (bounded condition number of the scaling)
 G_MAX = 1e4
@@ -391,21 +393,55 @@ def hamiltonian(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, eps: 
     return np.vstack([top, bot])
 
 
-def eigenvalue_bounds(X: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """Eigenvalues of ``X`` and their first-order error bounds ``4 n kappa u ||X||_F``.
+def _acb(X: np.ndarray) -> flint.acb_mat:
+    """The float (or complex) matrix ``X`` as an exact Arb ball matrix (binary numbers: no rounding)."""
+    import flint
 
-    ``kappa`` from each eigenvalue's left and right eigenvectors (Wilkinson's condition number;
-    Golub & Van Loan, *Matrix Computations*, 4th ed., sec. 7.2.2): the eigenvalue of the matrix
-    computed with a backward error of about ``n u ||X||``.  None if an eigenvalue is not finite.
-    """
-    import scipy.linalg as sla
+    Z = np.asarray(X, dtype=complex)
+    return flint.acb_mat([[flint.acb(float(z.real), float(z.imag)) for z in row] for row in Z])
 
-    ev, vl, vr = sla.eig(X, left=True, right=True)
-    if not np.all(np.isfinite(ev)):
+
+def _up(x: flint.arb) -> float:
+    """An upper bound of ``|x|`` as a float (rounded up)."""
+    return math.nextafter(float(x.abs_upper()), math.inf)
+
+
+def _balls(H: flint.acb_mat) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Arb's enclosure of the eigenvalues of a ball matrix: midpoints and radii of the real and
+    imaginary parts (rounded up, with ``1e-12`` relative for the midpoints' rounding to floats), or
+    None when they are not isolated or a ball is not small (``1e-8``) against its eigenvalue."""
+    try:
+        ev = H.eig(multiple=True)
+    except ValueError:
         return None
-    den = np.abs(np.sum(vl.conj() * vr, axis=0))
-    kappa = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0) / np.maximum(den, 1e-300)
-    return ev, 4.0 * X.shape[0] * kappa * _U * float(np.linalg.norm(X, "fro"))
+    mid = np.empty(len(ev), dtype=complex)
+    r_re, r_im = np.empty(len(ev)), np.empty(len(ev))
+    for i, e in enumerate(ev):
+        mag = _up(abs(e))
+        a, b = _up(e.real.rad()), _up(e.imag.rad())
+        if not (math.isfinite(mag) and max(a, b) <= 1e-8 * max(1.0, mag)):
+            return None
+        slack = 1e-12 * max(1.0, mag)
+        mid[i] = complex(float(e.real.mid()), float(e.imag.mid()))
+        r_re[i], r_im[i] = a + slack, b + slack
+    return mid, r_re, r_im
+
+
+def eigenvalue_balls(X: np.ndarray, prec: int = 106, max_prec: int = 424) -> tuple[np.ndarray, np.ndarray] | None:
+    """Verified enclosures of the eigenvalues of the float matrix ``X``: centres and radii.
+
+    Every eigenvalue of ``X`` (with multiplicity) lies in a disc ``|lambda - c_i| <= r_i``
+    (Arb's ``acb_mat_eig_multiple`` on the exact binary entries, at ``prec`` bits doubled up to
+    ``max_prec`` until every ball is small against its eigenvalue).  None if not resolved.
+    """
+    import flint
+
+    with flint.ctx.workprec(prec):
+        out = _balls(_acb(X))
+    if out is None:
+        return None if prec >= max_prec else eigenvalue_balls(X, 2 * prec, max_prec)
+    mid, a, b = out
+    return mid, np.hypot(a, b) * (1.0 + 1e-15)
 
 
 def _crossings_arb(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Dm: np.ndarray, Gm: np.ndarray,
@@ -440,16 +476,9 @@ def _crossings_arb(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, D
     """
     import flint
 
-    def mat(X: np.ndarray) -> flint.acb_mat:
-        Z = np.asarray(X, dtype=complex)
-        return flint.acb_mat([[flint.acb(float(z.real), float(z.imag)) for z in row] for row in Z])
-
-    def up(x: flint.arb) -> float:
-        return math.nextafter(float(x.abs_upper()), math.inf)
-
     q, n = D.shape[0], A.shape[0]
     with flint.ctx.workprec(prec):
-        Am, Bm, Cm, Dd, Ds, G = mat(A), mat(B), mat(C), mat(D), mat(Dm), mat(Gm)
+        Am, Bm, Cm, Dd, Ds, G = _acb(A), _acb(B), _acb(C), _acb(D), _acb(Dm), _acb(Gm)
         Dh = Dd.conjugate().transpose()
         j = flint.acb(0, 1)
         R = Dh * Ds * Dd - j * (Dh * G) + j * (G * Dd) - (beta * beta) * Ds + eps * flint.acb_mat(q, q, 1)
@@ -467,20 +496,13 @@ def _crossings_arb(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, D
             for i in range(n):
                 for jj in range(n):
                     H[r0 + i, c0 + jj] = T[i, jj]
-        try:
-            ev = H.eig(multiple=True)
-        except ValueError:
-            return None if prec >= max_prec else _crossings_arb(A, B, C, D, Dm, Gm, beta, eps, 2 * prec, max_prec)
-        cen, rad = [], []
-        for e in ev:
-            mag = up(abs(e))
-            r_re, r_im = up(e.real.rad()), up(e.imag.rad())
-            if not (math.isfinite(mag) and max(r_re, r_im) <= 1e-8 * max(1.0, mag)):
-                return None if prec >= max_prec else _crossings_arb(A, B, C, D, Dm, Gm, beta, eps, 2 * prec,
-                                                                    max_prec)
-            if abs(float(e.real.mid())) <= r_re + _EIG_IMAG_TOL * max(1.0, mag):
-                cen.append(abs(float(e.imag.mid())))
-                rad.append(r_im + 1e-12 * max(1.0, mag))  # the float midpoint's rounding, generously
+        balls = _balls(H)
+    if balls is None:
+        return None if prec >= max_prec else _crossings_arb(A, B, C, D, Dm, Gm, beta, eps, 2 * prec, max_prec)
+    mid, r_re, r_im = balls
+    mag = np.abs(mid)
+    on = np.abs(mid.real) <= r_re + _EIG_IMAG_TOL * np.maximum(1.0, mag)
+    cen, rad = np.abs(mid.imag[on]), r_im[on]
     return np.array(cen, dtype=float), np.array(rad, dtype=float)
 
 
