@@ -54,7 +54,7 @@ from scipy.stats import qmc
 from ..errors import InputError
 from ..threads import one_blas_thread
 from .kyp import hurwitz_certificate
-from .realmu import LFTData, MuSweep, mu_upper, prove_mu_below, structure
+from .realmu import LFTData, MuSweep, eigenvalue_balls, mu_upper, prove_mu_below, structure
 from .uncertain import USS, UMat, UReal, is_dynamic
 
 __all__ = ["StabilityMargin", "robstab", "lft_data", "spectral_abscissa", "spectral_abscissa_grad", "sample_directions",
@@ -567,24 +567,24 @@ class BoxProof:
 
 
 def stable_with_margin(Ac: np.ndarray) -> bool:
-    """Every eigenvalue of ``Ac`` in the open left half-plane by more than its error bound.
+    """Every eigenvalue of ``Ac`` in the open left half-plane by more than its verified error.
 
-    The bound is first-order, ``4 n kappa_i u ||Ac||_F`` (``kappa_i`` from the left and right
-    eigenvectors: an ill-conditioned eigenvector basis, 9e7 on the issue's stiff loop, widens it),
-    and at least ``_EIG_TOL max|Ac|``.  A box whose centre fails this is not proved.
+    The eigenvalues are enclosed by Arb (:func:`~.realmu.eigenvalue_balls`: discs that provably
+    hold them, from the exact binary entries), and each disc must lie left of
+    ``-_EIG_TOL max|Ac|``.  A box whose centre fails this, or whose eigenvalues Arb does not
+    isolate (an exactly defective one), is not proved.  Until 2026-12-25 the disc was the
+    first-order ``4 n kappa_i u ||Ac||_F``, an estimate.
     """
-    import scipy.linalg as sla
-
     if Ac.shape[0] == 0:
         return True
-    ev, vl, vr = sla.eig(Ac, left=True, right=True)
-    if not np.all(np.isfinite(ev)):
+    if not np.all(np.isfinite(Ac)):
         return False
-    den = np.abs(np.sum(vl.conj() * vr, axis=0))
-    kappa = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0) / np.maximum(den, 1e-300)
-    err = 4.0 * Ac.shape[0] * kappa * (np.finfo(float).eps / 2) * float(np.linalg.norm(Ac, "fro"))
+    balls = eigenvalue_balls(np.asarray(Ac, dtype=float))
+    if balls is None:
+        return False
+    c, r = balls
     floor = _EIG_TOL * max(1.0, float(np.abs(Ac).max()))
-    return bool(np.all(ev.real + np.maximum(err, floor) < 0.0))
+    return bool(np.all(c.real + np.maximum(r, floor) < 0.0))
 
 
 def prove_box(sys: LFTData, lo: np.ndarray, hi: np.ndarray, max_boxes: int, deadline: float,
