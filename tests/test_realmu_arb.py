@@ -69,3 +69,23 @@ def test_eigenvalue_balls_refuse_a_jordan_block_and_hold_the_float_eigenvalues()
         assert c.size == X.shape[0]
         for lam in np.linalg.eigvals(X):
             assert np.min(np.abs(c - lam) - r) <= 1e-9 * max(1.0, abs(lam))
+
+
+def test_crossings_are_those_of_the_hermitian_parts_and_of_the_exact_beta():
+    """Review finding (2026-12-25): a scaling returned through a non-power-of-two balancing is
+    Hermitian only to rounding, and ``Phi`` (``realmu.phi``) is that of its Hermitian parts; the
+    enclosure must be the same for ``D`` and for ``D`` with an antihermitian part of 1e-3 added
+    (the Hermitian parts agree), and for a ``beta`` whose square is not a float (0.6)."""
+    rng = np.random.default_rng(2)
+    n, q = 5, 3
+    A = rng.standard_normal((n, n)) - 3.0 * np.eye(n)
+    B, C = rng.standard_normal((n, q)), rng.standard_normal((q, n))
+    D = 0.1 * rng.standard_normal((q, q))
+    Dm = np.diag([1.0, 0.7, 1.3]).astype(complex)
+    Gm = np.diag([0.2, -0.1, 0.05]).astype(complex)
+    skew = np.zeros((q, q), dtype=complex)
+    skew[0, 1], skew[1, 0] = 1e-3, -1e-3
+    a = realmu._crossings_arb(A, B, C, D, Dm, Gm, 0.6, 1e-3)
+    b = realmu._crossings_arb(A, B, C, D, Dm + skew, Gm + skew, 0.6, 1e-3)
+    assert a is not None and b is not None and a[0].size == b[0].size > 0
+    assert np.allclose(np.sort(a[0]), np.sort(b[0]), rtol=0, atol=1e-12)

@@ -449,15 +449,16 @@ def _crossings_arb(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, D
                    ) -> tuple[np.ndarray, np.ndarray] | None:
     """Crossing frequencies ``w >= 0`` of the imaginary axis by the Hamiltonian's eigenvalues, verified.
 
-    The data ``A ... Gm`` are exact binary numbers; ``R``, ``R^-1`` (proved invertible or
+    The data ``A ... Gm`` are exact binary numbers; the Hermitian parts of ``Dm`` and ``Gm`` (of
+    which :func:`phi` is the ``Phi``), ``beta^2``, ``R``, ``R^-1`` (proved invertible or
     refused) and the four blocks of the Hamiltonian of :func:`hamiltonian` are formed in complex
     ball arithmetic at ``prec`` bits (python-flint's ``acb_mat``), so the ball matrix contains the
     exact Hamiltonian of the data, and ``acb_mat.eig(multiple=True)`` (Arb,
-    ``acb_mat_eig_multiple``: van der Hoeven & Mourrain's certified refinement, clusters in
-    overlapping balls counted with multiplicity) returns balls that provably contain all its
-    eigenvalues.  An eigenvalue whose ball meets the imaginary axis (or lies within
-    ``_EIG_IMAG_TOL`` of it) is a possible crossing at ``|Im|`` give or take the ball's radius
-    (the caller rounds the interval ends outward).  When the eigenvalues cannot be isolated,
+    ``acb_mat_eig_multiple``: a certified refinement with Rump's bound for clusters, overlapping
+    balls counted with multiplicity) returns balls that provably contain all its eigenvalues.
+    An eigenvalue whose ball meets the imaginary axis (or lies within ``_EIG_IMAG_TOL`` of it)
+    is a possible crossing at ``|Im|`` give or take the ball's radius (the caller rounds the
+    interval ends outward).  When the eigenvalues cannot be isolated,
     ``R`` is not proved invertible, or a ball is not small against its eigenvalue (``1e-8``
     relative), the precision is doubled up to ``max_prec`` bits; None if it is still not
     resolved: no interval, never a guess.
@@ -479,9 +480,15 @@ def _crossings_arb(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, D
     q, n = D.shape[0], A.shape[0]
     with flint.ctx.workprec(prec):
         Am, Bm, Cm, Dd, Ds, G = _acb(A), _acb(B), _acb(C), _acb(D), _acb(Dm), _acb(Gm)
+        # the Hermitian parts of D and G, in balls: Phi (``phi``) is that of them, and a scaling
+        # returned through a non-power-of-two balancing is Hermitian only to rounding (review)
+        half = flint.acb(0.5)
+        Ds = half * (Ds + Ds.conjugate().transpose())
+        G = half * (G + G.conjugate().transpose())
         Dh = Dd.conjugate().transpose()
         j = flint.acb(0, 1)
-        R = Dh * Ds * Dd - j * (Dh * G) + j * (G * Dd) - (beta * beta) * Ds + eps * flint.acb_mat(q, q, 1)
+        b2 = flint.acb(beta) * flint.acb(beta)  # beta^2 in balls, not rounded in floats
+        R = Dh * Ds * Dd - j * (Dh * G) + j * (G * Dd) - b2 * Ds + flint.acb(eps) * flint.acb_mat(q, q, 1)
         S = (Dh * Ds + j * G) * Cm
         Q = Cm.transpose() * Ds * Cm
         Bt, Sh = Bm.transpose(), S.conjugate().transpose()
