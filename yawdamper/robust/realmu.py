@@ -374,6 +374,9 @@ def hamiltonian(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, eps: 
     """
     q = sys.q
     Dm_ = sys.D
+    # the Hermitian parts of the scalings (``phi``'s Phi is that of them), as in _crossings_arb
+    Dm = 0.5 * (Dm + Dm.conj().T)
+    Gm = 0.5 * (Gm + Gm.conj().T)
     Y = -beta ** 2 * Dm + eps * np.eye(q)
     Dh = Dm_.conj().T
     R = Dh @ Dm @ Dm_ - 1j * Dh @ Gm + 1j * Gm @ Dm_ + Y
