@@ -503,8 +503,7 @@ def split_axis(box: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
         w = piece.axis_weights.get(c.name)
         if w is not None:
             score += (sc if math.isfinite(sc) else 1e300) * np.asarray(w)
-    widths = [(box.upper[i] - box.lower[i]) / (root.upper[i] - root.lower[i]) if root.upper[i] > root.lower[i]
-              else 0.0 for i in range(len(box.names))]
+    widths = box.relative_widths(root)
     if score.max() > 0:
         cand = int(np.argmax(score))
         if widths[cand] > 0 and widths[cand] * 64 >= max(widths):

@@ -181,12 +181,15 @@ class ParameterBox:
         lo2[axis] = mid
         return (replace(self, upper=tuple(up1)), replace(self, lower=tuple(lo2)))
 
+    def relative_widths(self, reference: ParameterBox | None = None) -> list[float]:
+        """Each side's length relative to ``reference``'s (default: self); 0 where that has none."""
+        ref = reference or self
+        return [(u - lo) / (ru - rl) if ru > rl else 0.0
+                for lo, u, rl, ru in zip(self.lower, self.upper, ref.lower, ref.upper, strict=True)]
+
     def longest_axis(self, reference: ParameterBox | None = None) -> int:
         """Index of the longest side, measured relative to ``reference`` (default: self)."""
-        ref = reference or self
-        rel = [(u - lo) / (ru - rl) if ru > rl else 0.0
-               for lo, u, rl, ru in zip(self.lower, self.upper, ref.lower, ref.upper, strict=True)]
-        return int(np.argmax(rel))
+        return int(np.argmax(self.relative_widths(reference)))
 
     def grid(self, n: int, max_points: int = 81) -> np.ndarray:
         """Sample points of the box in normalized coordinates (for witness searches).

@@ -530,25 +530,29 @@ def _aperiodic_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosur
     seen = set(cl.lft.names)
     best = max(ns.scores, key=ns.scores.__getitem__) if ns.scores else "remainder"
     if best == "remainder":
-        shares = {c.name: float(enc.remainder_parts[j + 1]) for j, c in enumerate(enc.coordinates) if c.name in seen}
-        best = max(shares, key=shares.__getitem__) if shares else ""
-
-    def axes(name: str) -> list[int]:
-        w = piece.axis_weights.get(name)
-        return [] if w is None else [int(i) for i in np.nonzero(np.asarray(w))[0]]
-
-    def rel(i: int) -> float:
-        span = root.upper[i] - root.lower[i]
-        return (cell.upper[i] - cell.lower[i]) / span if span > 0 else 0.0
-
-    cand = sorted({i for c in enc.coordinates if c.name in seen for i in axes(c.name)})
-    pick = axes(best)
+        best = _largest_share(enc, seen)
+    rel = cell.relative_widths(root).__getitem__
+    cand = sorted({i for c in enc.coordinates if c.name in seen for i in _axes(piece, c.name)})
+    pick = _axes(piece, best)
     ax = max(pick, key=rel) if pick else (max(cand, key=rel) if cand else cell.longest_axis(root))
     if cand:
         top = max(cand, key=rel)
         if rel(ax) * 64 < rel(top):
             ax = top
     return ax
+
+
+def _axes(piece: CellPiece, name: str) -> list[int]:
+    """The box axes coordinate ``name`` varies along (:attr:`~.family.CellPiece.axis_weights`)."""
+    w = piece.axis_weights.get(name)
+    return [] if w is None else [int(i) for i in np.nonzero(np.asarray(w))[0]]
+
+
+def _largest_share(enc: MatrixEnclosure, among: set[str] | None = None) -> str:
+    """The coordinate (of ``among``, default all) with the largest share of the enclosure's remainder."""
+    shares = {c.name: float(enc.remainder_parts[j + 1]) for j, c in enumerate(enc.coordinates)
+              if among is None or c.name in among}
+    return max(shares, key=shares.__getitem__) if shares else ""
 
 
 def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piece: CellPiece, lft: LFTData,
@@ -580,22 +584,14 @@ def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
         if sc is None:
             continue
         if not name:  # the remainder: its largest share
-            shares = {c.name: float(enc.remainder_parts[j + 1]) for j, c in enumerate(enc.coordinates)}
-            name = max(shares, key=shares.__getitem__) if shares else ""
+            name = _largest_share(enc)
         gains[name] = max(gains.get(name, -math.inf), base[2] - sc[2])
-
-    def rel(i: int) -> float:
-        span = root.upper[i] - root.lower[i]
-        return (cell.upper[i] - cell.lower[i]) / span if span > 0 else 0.0
-
-    widest = max(rel(i) for i in range(len(cell.names)))
+    widths = cell.relative_widths(root)
+    widest = max(widths)
     for name in sorted(gains, key=lambda n: -gains[n]):
-        wts = piece.axis_weights.get(name)
-        if wts is None:
-            continue
-        axes = [int(i) for i in np.nonzero(np.asarray(wts))[0] if rel(int(i)) * 64 >= widest]
+        axes = [i for i in _axes(piece, name) if widths[i] * 64 >= widest]
         if axes:
-            return max(axes, key=rel)
+            return max(axes, key=widths.__getitem__)
     return split_axis(cell, root, enc, piece)
 
 
