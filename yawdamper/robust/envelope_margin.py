@@ -358,6 +358,19 @@ def _scaled_box(base: ParameterBox, ranges: Mapping[str, tuple[float, float, flo
     return base.with_parameters(scaled)
 
 
+def _vertex_start(fam: ClosedLoopFamily, base: ParameterBox, ranges: Mapping[str, tuple[float, float, float]],
+                  k_max: float, until: float, trials: list[MarginTrial], what: str, aperiodic: bool = False
+                  ) -> tuple[float, dict[str, float] | None, complex | None]:
+    """The bracket's first upper side from the vertex rays, recorded as a trial: ``(k, point, eigenvalue)``."""
+    t = time.monotonic()
+    vw = _vertex_witness(fam, base, ranges, k_max, until, aperiodic=aperiodic)
+    if vw is None:
+        return math.inf, None, None
+    k = box_distance(ranges, vw[0])
+    trials.append(MarginTrial(k_max, "violated", 0, time.monotonic() - t, f"{what} = {k:.4g} (vertex rays)"))
+    return k, vw[0], vw[1]
+
+
 def _proof_trial(pr: EnvelopeProof, ranges: Mapping[str, tuple[float, float, float]], k: float,
                  trials: list[MarginTrial], what: str) -> tuple[float, dict[str, float], complex | None] | None:
     """Record one proof as a trial; its witness as ``(k, point, eigenvalue)`` when refuted."""
@@ -401,9 +414,10 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
     t0 = time.monotonic()
     deadline = t0 + time_limit
     trials: list[MarginTrial] = []
-    lower, upper = 0.0, math.inf
-    wit: dict[str, float] | None = None
-    lam: complex | None = None
+    lower = 0.0
+    # the vertex rays first (seconds): a witness inside the declared box refutes k = 1 at once,
+    # and one outside it caps the factors tried
+    upper, wit, lam = _vertex_start(fam, base, ranges, k_max, t0 + VERTEX_SHARE * time_limit, trials, "witness at k")
 
     def run(k: float, share: float = 0.5) -> Status:
         nonlocal upper, wit, lam
@@ -420,14 +434,6 @@ def envelope_robust_margin(plant: Plant, design: Design, names: Sequence[str] | 
         return pr.status
 
     end = deadline
-    # the vertex rays first (seconds): a witness inside the declared box refutes k = 1 at once,
-    # and one outside it caps the factors tried
-    t1 = time.monotonic()
-    vw = _vertex_witness(fam, base, ranges, k_max, t1 + VERTEX_SHARE * time_limit)
-    if vw is not None:
-        upper, wit, lam = box_distance(ranges, vw[0]), vw[0], vw[1]
-        trials.append(MarginTrial(k_max, "violated", 0, time.monotonic() - t1,
-                                  f"witness at k = {upper:.4g} (vertex rays)"))
     s1 = "violated" if upper <= 1.0 else run(1.0)
     hi = k_max if s1 == "certified" else min(1.0, upper)
     search = s1 == "inconclusive"
@@ -508,14 +514,9 @@ def envelope_aperiodic_margin(plant: Plant, design: Design, names: Sequence[str]
     t0 = time.monotonic()
     deadline = t0 + time_limit
     trials: list[MarginTrial] = []
-    lower, upper = 0.0, math.inf
-    wit: dict[str, float] | None = None
-    lam: complex | None = None
-    vw = _vertex_witness(fam, base, ranges, k_max, t0 + VERTEX_SHARE * time_limit, aperiodic=True)
-    if vw is not None:
-        upper, wit, lam = box_distance(ranges, vw[0]), vw[0], vw[1]
-        trials.append(MarginTrial(k_max, "violated", 0, time.monotonic() - t0,
-                                  f"det(-A) <= 0 at k = {upper:.4g} (vertex rays)"))
+    lower = 0.0
+    upper, wit, lam = _vertex_start(fam, base, ranges, k_max, t0 + VERTEX_SHARE * time_limit, trials,
+                                    "det(-A) <= 0 at k", aperiodic=True)
 
     def run(k: float) -> Status:
         nonlocal upper, wit, lam
