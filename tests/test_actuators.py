@@ -299,8 +299,12 @@ def test_family_with_hardware_equals_closed_loop(plant):
     box = ParameterBox.fill_dihedral((0.6, 0.8), (1.5 * DEG, 3.0 * DEG))
     piece = [pc for pc in fam.pieces(box) if pc.structure][0]
     enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
-    for z in np.random.default_rng(1).uniform(-1, 1, (20, 2)):
-        A, _ = fam.state_matrix(fam.values(box.names, box.point(z)), piece.structure)
+    for u in np.random.default_rng(1).uniform(-1, 1, (20, 2)):
+        th = box.point(u)
+        A, _ = fam.state_matrix(fam.values(box.names, th), piece.structure)
+        q = fam.coordinate_values(box.names, th, piece.structure)  # the point in the piece's coordinates
+        z = np.array([(q[c.name] - c.centre) / c.half_width for c in enc.coordinates])
+        assert np.all(np.abs(z) <= 1.0)
         As = A * enc.scale[None, :] / enc.scale[:, None]
         assert np.all(np.abs(As - enc.at(z)) <= enc.remainder * (1 + 1e-9) + 1e-15)
     with pytest.raises(yd.InputError, match="second-order servo"):

@@ -219,12 +219,17 @@ def test_scaled_norm_scalings_are_valid_for_the_structure():
     assert s <= np.linalg.norm(M, 2) + 1e-12
 
 
-def test_slosh_factor_remainder_shrinks_quadratically_on_a_point_of_the_envelope():
-    """Why the README's point cell is not proved at ``k = 1``: on fill 0.3..0.3001 x dihedral
-    2..2.001 deg of designs/scheduled.toml, the enclosure's remainder share of each slosh factor
-    dwarfs every derivative's (affine: only their rounding and cross terms remain), and halving
-    the declared ranges divides it by about 4 (the mean value form's remainder is quadratic in the
-    widths: ratio 3.5..4.5, higher-order terms and outward rounding allowing for the rest)."""
+def test_slosh_remainder_on_a_point_of_the_envelope_is_the_mass_interaction_and_quadratic():
+    """Why a point cell of the envelope still carries a remainder at ``k = 1`` (fill 0.3..0.3001 x
+    dihedral 2..2.001 deg of designs/scheduled.toml): with the product coordinates (``f^2``, ``zeta
+    f``) the model is affine in each slosh coordinate alone, and what is left is their interaction
+    with the sloshing mass through the elimination of ``E`` (``m omega^2``, ``m zeta omega`` in the
+    airframe rows).  The mass's and the damping product's shares dwarf every derivative's, the
+    stiffness product's is below the damping's, and halving the declared ranges divides each by
+    about 4 (the mean value form's remainder is quadratic in the widths: ratio 3.5..4.5, higher-order
+    terms and outward rounding allowing for the rest).  At a point of fill the element coordinates
+    (``m``, ``omega^2``, ``2 zeta omega``) are the same parametrization: the remainder norms agree
+    within 1 %."""
     plant = yd.load_plant(ROOT / "plants" / "b747-100-fc2.toml")
     design = load_design(ROOT / "designs" / "scheduled.toml")
     fam = ClosedLoopFamily(plant, design, tanks=tuple(design.envelope.tanks), formulation=design.formulation)
@@ -232,17 +237,22 @@ def test_slosh_factor_remainder_shrinks_quadratically_on_a_point_of_the_envelope
     derivs = ("N_beta'", "N_r'", "L_beta'", "L_p'", "N_dr'", "Y_v")
     ranges = declared_ranges(design, [*slosh, *derivs])
 
-    def parts(k):
+    def parts(k, element=False):
         rr = {n: (r[0] - k * (r[0] - r[1]), r[0] + k * (r[2] - r[0])) for n, r in ranges.items()}
         box = ParameterBox.fill_dihedral((0.3, 0.3001), (math.radians(2.0), math.radians(2.001))).with_parameters(rr)
-        piece = next(p for p in fam.pieces(box, small_fill=True) if p.structure)
+        piece = next(p for p in fam.pieces(box, small_fill=True, element_coordinates=element) if p.structure)
         enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
-        return {c.name: float(enc.remainder_parts[j + 1]) for j, c in enumerate(enc.coordinates)}
+        return {c.name: float(enc.remainder_parts[j + 1]) for j, c in enumerate(enc.coordinates)}, enc.eps
 
-    one, half = parts(1.0), parts(0.5)
-    for n in slosh:
-        assert one[n] > 10.0 * max(one[d] for d in derivs)
+    (one, eps), (half, _) = parts(1.0), parts(0.5)
+    top = max(one[d] for d in derivs)
+    for n in ("slosh_mass_factor", "slosh_damping_factor"):
+        assert one[n] > 10.0 * top
+    assert one["slosh_stiffness_factor"] < one["slosh_damping_factor"]
+    for n in ("slosh_mass_factor", "slosh_damping_factor", "slosh_stiffness_factor"):
         assert 3.5 <= one[n] / half[n] <= 4.5
+    _, eps_el = parts(1.0, element=True)
+    assert eps_el == pytest.approx(eps, rel=0.01)
 
 
 def test_cell_coordinates_cover_the_cell_in_exact_arithmetic():

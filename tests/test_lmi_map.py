@@ -73,11 +73,14 @@ def test_enclosure_contains_the_matrix_at_random_points(plant, formulation, fill
     enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
     t = enc.scale
     rng = np.random.default_rng(0)
-    for z in rng.uniform(-1, 1, (100, 2)):
-        th = box.point(z)
+    for u in rng.uniform(-1, 1, (100, 2)):
+        th = box.point(u)
         A, _ = fam.state_matrix(fam.values(box.names, th), piece.structure)
         As = A * t[None, :] / t[:, None]
-        # the coordinate of fill is sqrt(fill): z along it is uniform in sqrt(fill) (box.point)
+        # the point in the piece's coordinates (sqrt(fill), or the element coordinates of a sloshing piece)
+        q = fam.coordinate_values(box.names, th, piece.structure)
+        z = np.array([(q[c.name] - c.centre) / c.half_width for c in enc.coordinates])
+        assert np.all(np.abs(z) <= 1.0)
         assert np.all(np.abs(As - enc.at(z)) <= enc.remainder * (1 + 1e-9) + 1e-15)
 
 

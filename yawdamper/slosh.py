@@ -348,6 +348,12 @@ class TankValues:
     sqrt_fill, dihedral, damping, frequency_factor, mass_factor, x_centroid : float or Interval
         ``sqrt(fill)`` [-], dihedral [rad], slosh damping ratio [-], factors on frequency and
         sloshing mass [-], body x of the tank centre [m].
+    stiffness_factor, damping_factor : float or Interval, optional
+        ``frequency_factor**2`` and ``damping * frequency_factor``, given directly (both, or
+        neither); they then replace ``frequency_factor`` and ``damping``, which are ignored.
+        The element's stiffness ``omega^2`` and damping coefficient ``2 zeta omega`` are
+        *affine* in them, which is why the robust proof takes them as its slosh coordinates
+        (:meth:`yawdamper.robust.family.ClosedLoopFamily.pieces`).
     """
 
     sqrt_fill: Real
@@ -356,6 +362,8 @@ class TankValues:
     frequency_factor: Real
     mass_factor: Real
     x_centroid: Real
+    stiffness_factor: Real | None = None
+    damping_factor: Real | None = None
 
     @classmethod
     def of(cls, tank: Tank) -> TankValues:
@@ -386,12 +394,14 @@ def _core(tank: Tank, v: TankValues, side: int, theta: float, opts: SloshOptions
     a = tank_length(tank, v.dihedral)
     fill = square(v.sqrt_fill) if isinstance(v.sqrt_fill, Interval) else v.sqrt_fill * v.sqrt_fill
     depth = fill * tank.height
+    # with the product coordinates given, omega here is the frequency at factor 1 (_coefficients)
+    ff = 1.0 if v.stiffness_factor is not None else v.frequency_factor
     if opts.frequency_model == "eq15":
-        omega = v.frequency_factor * math.sqrt(math.pi * g0) / sqrt(a)  # eq. 15
+        omega = ff * math.sqrt(math.pi * g0) / sqrt(a)  # eq. 15
         per = None
     else:
         # omega = nu sqrt(depth) = nu sqrt(height) sqrt(fill)  (eq. 14, or the exact form)
-        per = v.frequency_factor * frequency_per_sqrt_depth(a, depth, opts.frequency_model) * math.sqrt(
+        per = ff * frequency_per_sqrt_depth(a, depth, opts.frequency_model) * math.sqrt(
             tank.height)
         omega = per * v.sqrt_fill
     frac = v.mass_factor * mass_fraction(a, depth, opts.mass_model)
@@ -403,6 +413,20 @@ def _core(tank: Tank, v: TankValues, side: int, theta: float, opts: SloshOptions
     return _Core(a, fill, depth, omega, per, frac, fill * tank.capacity * tank.fuel_density,
                  per_fill * fill, per_fill, u, (v.x_centroid, yc, tank.z_centroid), ug,
                  linear_travel_range(a, fill))
+
+
+def _coefficients(v: TankValues, omega: Real) -> tuple[Real, Real]:
+    """``(omega^2, 2 zeta omega)`` of ``_core``'s ``omega`` (or ``omega / sqrt(fill)``).
+
+    With ``v.stiffness_factor`` ``S`` and ``v.damping_factor`` ``C`` given, ``omega`` is the
+    frequency at factor 1 and the result is ``(S omega^2, 2 C omega)``: the same numbers in
+    exact arithmetic (``S = f^2``, ``C = zeta f``), affine in ``S`` and ``C``.
+    """
+    if v.stiffness_factor is not None:
+        if v.damping_factor is None:
+            raise InputError("stiffness_factor needs damping_factor", key="damping_factor", value=None)
+        return v.stiffness_factor * (omega * omega), 2.0 * v.damping_factor * omega
+    return omega * omega, 2.0 * v.damping * omega
 
 
 def _sides(tank: Tank) -> list[tuple[int, str]]:
@@ -427,7 +451,7 @@ def fixity_margin(tank: Tank, values: TankValues, theta: float, options: SloshOp
     for side, _ in _sides(tank):
         c = _core(tank, values, side, theta, options)
         # travel = linear_range / fraction (the sloshing mass carries the fuel's moment)
-        out.append(c.linear_range * c.omega * c.omega / c.fraction - absolute(c.u_dot_g))
+        out.append(c.linear_range * _coefficients(values, c.omega)[0] / c.fraction - absolute(c.u_dot_g))
     if not any(isinstance(m, Interval) for m in out):
         return min(float(m) for m in out)
     lo = min(m.lo if isinstance(m, Interval) else m for m in out)
@@ -509,9 +533,9 @@ def element_dynamics(tank: Tank, values: TankValues, theta: float, options: Slos
         if small_fill:
             per = c.omega_per_sqrt_fill
             assert per is not None  # eq. 15 refused above
-            gm, st, dc = k * c.mass_per_fill, per * per, 2.0 * values.damping * per
+            gm, (st, dc) = k * c.mass_per_fill, _coefficients(values, per)
         else:
-            gm, st, dc = k * c.mass, c.omega * c.omega, 2.0 * values.damping * c.omega
+            gm, (st, dc) = k * c.mass, _coefficients(values, c.omega)
         out.append(ElementDynamics(name=name, tank=tank.name, side=side, symmetric_pair=pair, mass=k * c.mass,
                                    gravity_mass=gm, stiffness=st, damping_coefficient=dc, axis=c.axis,
                                    centre=c.centre, dihedral=values.dihedral))

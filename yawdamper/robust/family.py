@@ -105,6 +105,93 @@ def box_coordinates(box: ParameterBox) -> tuple[list[Coordinate], dict[str, Real
     return coords, fixed, weights
 
 
+#: The element coordinates' name prefixes (:meth:`ClosedLoopFamily._element_coordinates`): sloshing
+#: mass [kg], ``omega^2`` [1/s^2] and ``2 zeta omega`` [1/s] of the element named after the colon.
+ELEMENT_KEYS = ("slosh_mass:", "slosh_stiffness:", "slosh_damping_coefficient:")
+#: Whether sloshing pieces away from an empty tank take the element coordinates.
+ELEMENT_COORDINATES = True
+
+
+def _down(x: float) -> float:
+    return math.nextafter(x, -math.inf)
+
+
+def _up(x: float) -> float:
+    return math.nextafter(x, math.inf)
+
+
+def _product_coordinate(name: str, a: Coordinate, b: Coordinate | None) -> tuple[Coordinate, float, float]:
+    """The coordinate ``a * b`` (``a**2`` for ``b=None``) over the cell, its range rounded outward.
+
+    ``[c - h, c + h]`` of a coordinate is its exact range (:func:`box_coordinates`), so its ends
+    are rounded outward first; each product is correctly rounded and then stepped outward one
+    ulp.  Returns the coordinate and the shares of its half-width due to ``a`` and to ``b``.
+    """
+    alo, ahi = _down(a.centre - a.half_width), _up(a.centre + a.half_width)
+    if b is None:
+        ends = [alo * alo, ahi * ahi] + ([0.0] if alo < 0.0 < ahi else [])
+        sa, sb = 2.0 * a.half_width * abs(a.centre), 0.0
+    else:
+        blo, bhi = _down(b.centre - b.half_width), _up(b.centre + b.half_width)
+        ends = [alo * blo, alo * bhi, ahi * blo, ahi * bhi]
+        sa, sb = a.half_width * abs(b.centre), b.half_width * abs(a.centre)
+    lo, hi = _down(min(ends)), _up(max(ends))
+    c = 0.5 * (lo + hi)
+    return Coordinate(name, c, _up(max(c - lo, hi - c))), sa, sb
+
+
+def product_coordinates(coords: list[Coordinate], fixed: dict[str, Real],
+                        weights: dict[str, tuple[float, ...]]) -> list[Coordinate]:
+    """The enclosure's coordinates of a cell, with products that make the model affine.
+
+    The closed loop depends on the slosh frequency factor ``f`` and damping ``zeta`` only
+    through the element's ``omega^2 = f^2 omega_1^2`` and ``2 zeta omega = 2 (zeta f)
+    omega_1`` (:func:`yawdamper.slosh.element_dynamics`), and on the scheduled gain ``g`` and
+    the gain scatter ``k_g`` only through ``g k_g`` (:class:`_StructureFn`).  Where both
+    factors of a pair vary over the cell, the cell's coordinates ``(f, zeta)`` become ``S =
+    f^2`` and ``C = zeta f`` (``slosh_stiffness_factor``, ``slosh_damping_factor``), and ``(g,
+    k_g)`` becomes the one loop gain ``g k_g`` (``gain``), each over the range of its product,
+    rounded outward.  The image of the cell lies in the box of these ranges, so a proof over
+    that box covers the cell; the state matrix is affine in the new coordinates, so their
+    interactions leave the mean value form's remainder (the largest two shares on the scheduled
+    design's cells, where they fell on the lightly damped slosh mode) and become real
+    parameters of the LFT.  The price is the box's corners that are no image of the cell
+    (``zeta`` down to ``zeta_lo f_lo / f_hi``), which shrink with the cell.  ``weights`` (the
+    split axes) are updated in place: each product spreads over its factors' axes by their
+    shares of its half-width.
+    """
+    by = {c.name: c for c in coords}
+    out = list(coords)
+
+    def replace_pair(new: dict[str, tuple[Coordinate, tuple[tuple[str, float], ...]]], drop: tuple[str, ...]) -> None:
+        nonlocal out
+        out = [c for c in out if c.name not in drop]
+        for key, (co, shares) in new.items():
+            tot = sum(v for _, v in shares) or 1.0
+            n_ax = len(next(iter(weights.values()))) if weights else 0
+            w = [0.0] * n_ax
+            for src, v in shares:
+                for j, x in enumerate(weights.get(src, ())):
+                    w[j] += x * v / tot
+            out.append(co)
+            weights[key] = tuple(w)
+        for d in drop:
+            weights.pop(d, None)
+
+    f, z = by.get("slosh_frequency_factor"), by.get("slosh_damping")
+    if f is not None and z is not None:
+        S, sf, _ = _product_coordinate("slosh_stiffness_factor", f, None)
+        C, cz, cf = _product_coordinate("slosh_damping_factor", z, f)
+        replace_pair({"slosh_stiffness_factor": (S, (("slosh_frequency_factor", sf),)),
+                      "slosh_damping_factor": (C, (("slosh_damping", cz), ("slosh_frequency_factor", cf)))},
+                     ("slosh_frequency_factor", "slosh_damping"))
+    g, k = by.get("gain"), by.get("gain_factor")
+    if g is not None and k is not None:
+        G, sg, sk = _product_coordinate("gain", g, k)
+        replace_pair({"gain": (G, (("gain", sg), ("gain_factor", sk)))}, ("gain", "gain_factor"))
+    return out
+
+
 class _ConstantDamper:
     """Picklable ``damper_fn`` for a fixed yaw damper."""
 
@@ -335,7 +422,9 @@ class ClosedLoopFamily:
         return TankValues(sqrt_fill=values.get("sqrt_fill", base.sqrt_fill), dihedral=dih,
                           damping=values.get("slosh_damping", base.damping),
                           frequency_factor=values.get("slosh_frequency_factor", base.frequency_factor),
-                          mass_factor=values.get("slosh_mass_factor", base.mass_factor), x_centroid=x)
+                          mass_factor=values.get("slosh_mass_factor", base.mass_factor), x_centroid=x,
+                          stiffness_factor=values.get("slosh_stiffness_factor"),
+                          damping_factor=values.get("slosh_damping_factor"))
 
     def elements(self, values: Mapping[str, Real], structure: Structure,
                  small_fill: bool = False) -> tuple[ElementDynamics, ...]:
@@ -347,6 +436,11 @@ class ClosedLoopFamily:
                                        merge_pairs=self.merge_pairs,
                                        small_fill=small_fill and t.name in self.tanks):
                 if el.name in structure:
+                    key = ELEMENT_KEYS[0] + el.name
+                    if key in values:  # the element coordinates of pieces(): mass, omega^2, 2 zeta omega
+                        mk = values[key]
+                        el = replace(el, mass=mk, gravity_mass=mk, stiffness=values[ELEMENT_KEYS[1] + el.name],
+                                     damping_coefficient=values[ELEMENT_KEYS[2] + el.name])
                     out.append(el)
         if len(out) != len(structure):
             raise InputError("structure names an element the plant does not have", key="structure",
@@ -467,7 +561,36 @@ class ClosedLoopFamily:
         """The state matrix at a point (actual structure, the schedule's gain)."""
         return self.state_matrix(self.values(names, theta))
 
-    def pieces(self, box: ParameterBox, small_fill: bool = False, fill_scaled: bool = False) -> list[CellPiece]:
+    def coordinate_values(self, names: Sequence[str], theta: Sequence[float], structure: Structure
+                          ) -> dict[str, float]:
+        """Where a point of a box lies in the coordinates of :meth:`pieces` (its image, by name).
+
+        ``sqrt_fill``, the dihedral and the other parameters, the loop gain ``gain`` (scheduled
+        gain times any gain factor) and ``washout``, the product coordinates and the element
+        coordinates of ``structure``: every name a piece's enclosure may use.  For tests and
+        users checking an enclosure against the point model (the oracle of
+        ``tests/test_element_coordinates.py``).
+        """
+        vals = self.values(names, theta)
+        d = self.damper_point(vals)
+        plain: dict[str, Real] = {k: v for k, v in vals.items() if k not in ("fill", "gain_factor")}
+        plain["sqrt_fill"] = math.sqrt(vals["fill"])
+        out = {k: float(v) for k, v in plain.items()}
+        if "gain_factor" in vals:
+            out["gain_factor"] = float(vals["gain_factor"])
+        out["gain"], out["washout"] = float(d.gain), float(d.washout)
+        f = vals.get("slosh_frequency_factor")
+        z = vals.get("slosh_damping")
+        if f is not None and z is not None:
+            out["slosh_stiffness_factor"], out["slosh_damping_factor"] = f * f, z * f
+        for el in self.elements(plain, structure):
+            out[ELEMENT_KEYS[0] + el.name] = float(el.mass)
+            out[ELEMENT_KEYS[1] + el.name] = float(el.stiffness)
+            out[ELEMENT_KEYS[2] + el.name] = float(el.damping_coefficient)
+        return out
+
+    def pieces(self, box: ParameterBox, small_fill: bool = False, fill_scaled: bool = False,
+               structures: Sequence[Structure] | None = None, element_coordinates: bool = False) -> list[CellPiece]:
         """One :class:`CellPiece` per structure that can occur in ``box``.
 
         Parameters
@@ -483,6 +606,13 @@ class ClosedLoopFamily:
             matrix, ``S^-1 H S^-1`` with ``H`` similar to it and ``S = diag(I, fill^(1/4) I)``
             on the fuel states (:mod:`.bnb`): it keeps the sign of the determinant, not the
             eigenvalues.
+        structures : sequence of tuple of str, optional
+            These structures instead of :meth:`candidate_structures` (each family extended
+            smoothly over the box).
+        element_coordinates : bool
+            Sloshing pieces away from an empty tank in the element coordinates
+            (:meth:`_element_coordinates`; the mu route of :mod:`.envelope_mu` takes them); else
+            in the box's own (the certificate maps).
         """
         check_plant_parameters(box.names)
         coords, fixed, weights = box_coordinates(box)
@@ -495,15 +625,25 @@ class ClosedLoopFamily:
                 weights[key] = tuple(v / rng.half_width for v in rng.variation)
             else:
                 fixed[key] = rng.centre
+        base, base_weights = list(coords), dict(weights)
+        coords = product_coordinates(coords, fixed, weights)
         centre = self.values(box.names, tuple(box.point(np.zeros(len(box.names)))))
         d0 = self.damper_fn(centre["fill"], centre["dihedral"])  # the unscheduled part
         lo_fill = box.value("fill", self.nominal("fill"))[0]
         out = []
-        for s in self.candidate_structures(box):
+        for s in (self.candidate_structures(box) if structures is None else structures):
             els = self.elements({"sqrt_fill": 0.5, "dihedral": centre["dihedral"]}, s)
             fuel = {x for el in els if el.tank in self.tanks for x in (f"e_{el.name}", f"edot_{el.name}")}
             small = (((small_fill and lo_fill <= 0.0) or fill_scaled) and bool(fuel)
                      and self.plant.slosh.frequency_model != "eq15" and self.formulation == "consistent")
+            ec = None
+            if not small and fuel and element_coordinates and ELEMENT_COORDINATES and self.formulation == "consistent":
+                ec = self._element_coordinates(s, base, fixed, base_weights)
+            if ec is not None:
+                pc, pw = ec
+                fn = _StructureFn(self, s, False, d0.gain, d0.washout, _servo_damping(d0))
+                out.append(CellPiece(s, fn, tuple(pc), dict(fixed), None, pw, (self.reference_scale(s),), "element"))
+                continue
             fn = _StructureFn(self, s, small, d0.gain, d0.washout, _servo_damping(d0))
             blocks = None
             if small:
@@ -513,6 +653,61 @@ class ClosedLoopFamily:
             out.append(CellPiece(s, fn, tuple(coords), dict(fixed), blocks, dict(weights),
                                  (self.reference_scale(s, small),), "small-fill" if small else ""))
         return out
+
+    def _element_coordinates(self, structure: Structure, coords: list[Coordinate], fixed: Mapping[str, Real],
+                             weights: dict[str, tuple[float, ...]]
+                             ) -> tuple[list[Coordinate], dict[str, tuple[float, ...]]] | None:
+        """The element coordinates of a sloshing piece (None where a sloshing mass can be 0).
+
+        In the consistent model the fill and the slosh frequency, damping and mass factors reach
+        the closed loop only through each envelope element's sloshing mass ``m``, ``omega^2`` and
+        ``2 zeta omega`` (:func:`yawdamper.slosh.element_dynamics`; the axis and the centre depend
+        on the dihedral and the tank offset, which stay coordinates).  These three become the
+        cell's coordinates, over their interval enclosures on the cell: a superset of the cell's
+        image, so a proof over it covers the cell.  The pencil ``(E, A)`` is affine in them
+        (:func:`yawdamper.lateral.consistent_descriptor`); what remains of the mean value form's
+        remainder is the elimination of ``E`` (products ``m omega^2``, ``m zeta omega`` in the
+        airframe rows).  The fill's curvature and its interactions with the factors, the largest
+        shares at the lightly damped slosh resonance, become real parameters of the LFT instead
+        (on the scheduled design's cell fill 0.375..0.5, dihedral -2..-1.18 deg at ``k = 1``: a
+        remainder norm of 0.045 against 0.072 with :func:`product_coordinates` alone and 0.38 with
+        the factors themselves).  The superset forgets how ``m`` and ``omega^2`` move together
+        with the fill, which the spiral's ``det(-A)`` feels; the low band's determinant cover
+        (:mod:`.envelope_mu`) therefore tests ``det`` on the cell itself.  Each new coordinate's
+        split weights are those of the coordinates it came from, by their shares of its width
+        (interval gradients).
+        """
+        k = len(coords)
+        vals: dict[str, Real] = dict(fixed)
+        for i, c in enumerate(coords):
+            vals[c.name] = Interval.variable(_down(c.centre - c.half_width), _up(c.centre + c.half_width), i, k)
+        vals.setdefault("sqrt_fill", math.sqrt(self.nominal("fill")))
+        vals.setdefault("dihedral", self.nominal("dihedral"))
+        n_ax = len(next(iter(weights.values()))) if weights else 0
+        drop = {"sqrt_fill", "slosh_frequency_factor", "slosh_damping", "slosh_mass_factor"}
+        out = [c for c in coords if c.name not in drop]
+        w_out = {key: v for key, v in weights.items() if key not in drop}
+        for el in self.elements(vals, structure):
+            if el.tank not in self.tanks:
+                continue
+            for key, v in zip(ELEMENT_KEYS, (el.mass, el.stiffness, el.damping_coefficient), strict=True):
+                lo, hi = (v.lo, v.hi) if isinstance(v, Interval) else (float(v), float(v))
+                if key == ELEMENT_KEYS[0] and not lo > 0.0:
+                    return None
+                if not (math.isfinite(lo) and math.isfinite(hi)):
+                    return None
+                lo, hi = _down(lo), _up(hi)
+                m = 0.5 * (lo + hi)
+                out.append(Coordinate(key + el.name, m, _up(max(m - lo, hi - m))))
+                shares = [max(abs(a), abs(b)) * coords[i].half_width
+                          for i, (a, b) in enumerate(v.grad)] if isinstance(v, Interval) and v.grad else []
+                tot = sum(shares) or 1.0
+                wv = [0.0] * n_ax
+                for i, sh in enumerate(shares):
+                    for j, x in enumerate(weights.get(coords[i].name, ())):
+                        wv[j] += x * sh / tot
+                w_out[key + el.name] = tuple(wv)
+        return product_coordinates(out, dict(fixed), w_out), w_out
 
     def reference_scale(self, structure: Structure, small_fill: bool = False) -> np.ndarray:
         """State balancing of ``structure`` at the nominal point with the envelope tanks half full.
