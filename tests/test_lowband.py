@@ -139,17 +139,31 @@ def test_dc_columns_leave_every_determinant_unchanged():
             assert np.linalg.det(Xt) == pytest.approx(np.linalg.det(X), rel=1e-9)
 
 
+def test_low_band_radius_moves_between_the_slow_root_and_the_next_mode():
+    """``low_band_radius(A, exponent=t)`` is ``|l1|^(1 - t) |l2|^t``: strictly between the two
+    magnitudes and increasing in ``t`` (what :func:`prove_low_band` moves when A or B fails)."""
+    from yawdamper.robust.lowband import RADIUS_EXPONENTS, low_band_radius
+
+    A = np.diag([-0.02, -0.6, -1.3]) + np.diag([0.1, 0.2], 1)
+    rs = [low_band_radius(A, exponent=t) for t in RADIUS_EXPONENTS]
+    assert all(r is not None for r in rs)
+    assert all(0.02 < r < 0.6 for r in rs) and rs == sorted(rs)
+    assert low_band_radius(A) == pytest.approx(math.sqrt(0.02 * 0.6), rel=1e-9)
+
+
 def test_low_band_proves_a_scheduled_cell_the_whole_axis_sweep_cannot():
-    """A cell of the whole-envelope proof at k = 0.5 (sloshing piece; fill 0.3125-0.375, dihedral
-    -2 to -1.18 deg, the declared ranges halved and split once or twice): the spiral near ``s = 0``
-    makes the whole-axis sweep fail at ``w = 0``; tests A-D prove it.  Sampled members: all stable."""
-    fam, _ = _scheduled_cell(0.5, (0.3125, 0.375), (-2.0, -1.18))
-    lo = (0.3125, math.radians(-2.0), 0.9, 0.3, 0.85, 0.95, 0.925, 0.9, 0.9, 0.925, 0.95, 0.925)
-    hi = (0.375, math.radians(-1.18), 1.1, 0.5, 1.0, 1.0, 1.075, 1.1, 1.1, 1.075, 1.05, 1.075)
+    """A cell of the whole-envelope proof at k = 0.5 (sloshing piece in the factor coordinates; fill
+    0.5-0.625, dihedral -2 to -1.18 deg, the declared ranges halved): the spiral near ``s = 0``
+    makes the whole-axis sweep fail at ``w = 0``; tests A-D prove it.  (Since 2026-12-25 the proof
+    encloses such cells in the element coordinates, where the whole-axis sweep alone proves this
+    one; the factor coordinates keep the low band's own case.)  Sampled members: all stable."""
+    fam, _ = _scheduled_cell(0.5, (0.5, 0.625), (-2.0, -1.18))
+    lo = (0.5, math.radians(-2.0), 0.9, 0.3, 0.85, 0.95, 0.925, 0.9, 0.9, 0.925, 0.95, 0.925)
+    hi = (0.625, math.radians(-1.18), 1.1, 0.7, 1.0, 1.05, 1.075, 1.1, 1.1, 1.075, 1.05, 1.075)
     names = ("fill", "dihedral", "slosh_frequency_factor", "slosh_damping", "slosh_mass_factor", "gain_factor",
              "N_beta'", "N_r'", "L_beta'", "L_p'", "N_dr'", "Y_v")
     box = ParameterBox(names, lo, hi)
-    piece = next(p for p in fam.pieces(box, small_fill=True) if p.structure)
+    piece = next(p for p in fam.pieces(box, small_fill=True, element_coordinates=False) if p.structure)
     enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
     bal = cell_lft(enc).lft.balanced()
     sweep = prove_mu_below(bal, 1.0)

@@ -104,8 +104,8 @@ from .enclosure import MatrixEnclosure, enclose, norm2_bound
 from .family import CellPiece, ClosedLoopFamily, CustomFamily, Structure
 from .kyp import hurwitz_certificate
 from .lmi import decay_certificate
-from .lowband import prove_low_band
-from .realmu import LFTData, dg_scaling, frequency_response, prove_mu_below
+from .lowband import ZeroFrequency, prove_low_band
+from .realmu import LFTData, dg_scaling, eigenvalue_balls, frequency_response, phi, prove_mu_below
 
 #: Whether every frequency interval must carry a re-checked GKYP certificate (:mod:`.kyp`).  Off:
 #: on the 747 cells the certify mode proves no cell (its GKYP LMIs fail near w = 0, as on the
@@ -348,7 +348,7 @@ class _Outcome:
 
 def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, deadline: float,
                  certify: bool = CERTIFY, low_band: bool = True, sequential: bool = SEQUENTIAL,
-                 hints: Hints | None = None, refute: bool = False) -> _Outcome:
+                 hints: Hints | None = None, refute: bool = False, root: ParameterBox | None = None) -> _Outcome:
     """Every structure of the cell proved?
 
     The mu route needs matrices *similar* to the closed loop's.  The fill-scaled form of a cell
@@ -362,7 +362,8 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
     (re-checked at every vertex like any candidate: 0.45 s of SDP saved per cell where one holds).
     ``refute``: skip that SDP where a member of the enclosure is unstable (above the depth limit).
     """
-    pieces = family.pieces(box, small_fill=True)
+    pieces = (family.pieces(box, small_fill=True, element_coordinates=True) if isinstance(family, ClosedLoopFamily)
+              else family.pieces(box, small_fill=True))
     if not pieces:
         return _Outcome(False, "no closed-loop structure for the cell")
     solves = 0
@@ -406,19 +407,108 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
                 # determinants), a convex subset of the LFT's real members that holds the cell, so
                 # the low band's segment argument runs inside it
                 det = _det_positive(zcl)
-                lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det.proved)
+                cover = (_CoverTask(family, box, root or box, piece.structure, deadline, sequential)
+                         if isinstance(family, ClosedLoopFamily) else None)
+                lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det.proved,
+                                    zero_cover=cover)
                 if lb is not None:
                     solves += lb.solves
                     if lb.proved:
                         continue
+                    at = (bal, lb.frequency) if lb.frequency is not None and math.isfinite(lb.frequency) else None
                     return _Outcome(False, f"w = 0: {sw.reason}; low band: {lb.reason}", solves, enc, piece,
-                                    (det, zcl) if lb.failed == "D" else None)
+                                    (det, zcl) if lb.failed == "D" else None, where=at)
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
             return _Outcome(False, f"numerical failure: {exc}", solves, enc, piece)
         if not sw.proved:
             return _Outcome(False, sw.reason, solves, enc, piece,
                             where=None if sw.failed_at is None else (bal, sw.failed_at))
     return _Outcome(True, "", solves)
+
+
+#: Sub-cells the determinant cover (:class:`_CoverTask`) may enclose per cell, and its depth.
+COVER_CELLS = 64
+COVER_DEPTH = 12
+
+
+@dataclass(frozen=True)
+class _CoverTask:
+    """Tests C'' and D'' of :mod:`.lowband` on one piece of a cell: its family's centre and determinant.
+
+    The cell's own enclosure (its LFT set ``L``) failed the determinant test, or its coordinates
+    are a superset of the cell's image (the element coordinates of
+    :meth:`~.family.ClosedLoopFamily.pieces`) whose corners need not be nonsingular.  What the low
+    band needs is less: a path of real members of ``L`` from a start that satisfies C to every
+    member of the cell, with no singular matrix on it.  The path here is the family itself along
+    a segment of the *cell* (the parameter box): ``p -> X_s(p)``, the piece's structure ``s``
+    extended over the cell, each ``X_s(p)`` in ``L``.
+
+    - **C''**: the exact ``X_s(p_c)`` at the cell's centre, enclosed by interval arithmetic in
+      the box's own coordinates, is Hurwitz with at most one eigenvalue in ``|s| < r`` (Arb discs
+      of the whole interval matrix, none meeting the circle or the axis).
+    - **D''**: ``det(-X_s(p)) > 0`` on the cell: the cell is split, each part enclosed in the
+      fill-scaled form (a congruence, which keeps the sign of the determinant; the box's own
+      form where the cell touches an empty tank) and put to :func:`_det_positive`, until every
+      part passes.  Parts split by :func:`_aperiodic_split`, as the determinant proof's cells.
+
+    Unlike a split of the cell, the sweeps A and B are not repeated on the parts: on the
+    scheduled design at ``k = 1`` the spiral's margin asks for small parts near one vertex of
+    the derivative box while the rest of the proof holds on large cells.  Gives up (never a
+    pass) after :data:`COVER_CELLS` parts, :data:`COVER_DEPTH` halvings or at the deadline.
+    """
+
+    family: ClosedLoopFamily | CustomFamily
+    cell: ParameterBox
+    root: ParameterBox
+    structure: Structure
+    deadline: float
+    sequential: bool
+
+    def __call__(self, r: float) -> ZeroFrequency:
+        fam, cell = self.family, self.cell
+        if not isinstance(fam, ClosedLoopFamily):
+            return ZeroFrequency(False, "D'': only for the closed-loop family", (), math.inf)
+        # C'': the centre member, enclosed at the centre point of the cell
+        c = tuple(float(v) for v in cell.point(np.zeros(len(cell.names))))
+        pt = ParameterBox(cell.names, c, c)
+        pc = fam.pieces(pt, structures=(self.structure,), element_coordinates=False)[0]
+        e0 = enclose(pc.fn, pc.coords, pc.fixed, scales=pc.scales)
+        # every member of the point's enclosure (a coordinate left by the outward rounding of sqrt(fill)
+        # has a tiny width): G0 + sum z_i G_i + Delta lies in G0 +- (R + sum |G_i|)
+        rad = (e0.remainder + np.sum(np.abs(e0.slopes), axis=0)) * (1.0 + 1e-12) if len(e0.slopes) else e0.remainder
+        balls = eigenvalue_balls(e0.G0, radius=rad, tol=1e-3)
+        if balls is None:
+            return ZeroFrequency(False, "C'': the centre's eigenvalues are not resolved", (), math.inf)
+        ev, err = balls
+        inside, outside = np.abs(ev) + err < r, np.abs(ev) - err > r
+        if not (np.all(ev.real + err < 0.0) and np.all(inside | outside) and int(inside.sum()) <= 1):
+            return ZeroFrequency(False, "C'': the centre member is not proved Hurwitz with at most one "
+                                 f"eigenvalue in |s| < {r:.3g}", (), math.inf)
+        # D'': the cell's family nonsingular
+        lo_fill = cell.value("fill", fam.nominal("fill"))[0]
+        stack: list[tuple[ParameterBox, int]] = [(cell, 0)]
+        parts = 0
+        while stack:
+            sub, depth = stack.pop()
+            if time.monotonic() > self.deadline:
+                return ZeroFrequency(False, "D'' (determinant cover): out of time", (), math.inf)
+            pcs = fam.pieces(sub, small_fill=True, fill_scaled=lo_fill > 0.0, structures=(self.structure,),
+                             element_coordinates=False)
+            piece = pcs[0]
+            enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=self.sequential)
+            parts += 1
+            if not math.isfinite(enc.eps):
+                return ZeroFrequency(False, "D'' (determinant cover): an enclosure is unbounded", (), math.inf)
+            cl = cell_lft(enc, dc_columns(enc))
+            ns = _det_positive(cl)
+            if ns.proved:
+                continue
+            if depth >= COVER_DEPTH or parts >= COVER_CELLS:
+                return ZeroFrequency(False, f"D'' (determinant cover, {parts} parts, depth {depth}): {ns.reason}",
+                                     (), ns.excess)
+            axis = _aperiodic_split(sub, self.root, enc, piece, ns, cl)
+            stack.extend((h, depth + 1) for h in sub.split(axis))
+        return ZeroFrequency(True, f"D'' by the determinant cover ({parts} parts)", (), -math.inf)
 
 
 @dataclass(frozen=True)
@@ -448,7 +538,7 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
     # the proof first: a proved cell has no unstable member, so its sample grid need not be
     # searched (the grid took a sixth of the time on the scheduled design)
     out = _cell_proved(family, cell, deadline, low_band=low_band, sequential=sequential, hints=hints,
-                       refute=depth < ctx.max_depth)
+                       refute=depth < ctx.max_depth, root=box)
     ns, enc, piece = out.solves, out.enc, out.piece
     if out.proved:
         return _Decision(EnvelopeCell(cell.lower, cell.upper, "certified", depth), None, ns)
@@ -463,7 +553,8 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
         elif out.where is not None:
             axis = _mu_split(cell, box, enc, piece, *out.where)
         else:
-            axis = split_axis(cell, box, enc, piece)
+            dih = _empty_tank_split(cell, box, piece) if piece.blocks is not None else None
+            axis = split_axis(cell, box, enc, piece) if dih is None else dih
         return _Decision(None, axis, ns, out.hints)
     lv, llam, lth = local_witness_search(ctx, cell, z0)
     if math.isfinite(lv) and lv > 1e-9:
@@ -524,22 +615,66 @@ def _aperiodic_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosur
 
     The remainder's share goes to the coordinate of largest remainder share among those the test
     saw (a coordinate the kinematic columns took out, the slosh damping, can shrink nothing).
-    Rank-one coordinates are enumerated exactly, so only their remainder shares count.  No
-    candidate axis may shrink below 1/64 of the widest (relative to the root).
+    Rank-one coordinates are enumerated exactly, so only their remainder shares count.  The
+    coordinate's axis is :func:`_weighted_axis`'s.  No candidate axis may shrink below 1/64 of the
+    widest (relative to the root).
     """
     seen = set(cl.lft.names)
     best = max(ns.scores, key=ns.scores.__getitem__) if ns.scores else "remainder"
     if best == "remainder":
         best = _largest_share(enc, seen)
-    rel = cell.relative_widths(root).__getitem__
+    widths = cell.relative_widths(root)
+    rel = widths.__getitem__
     cand = sorted({i for c in enc.coordinates if c.name in seen for i in _axes(piece, c.name)})
-    pick = _axes(piece, best)
-    ax = max(pick, key=rel) if pick else (max(cand, key=rel) if cand else cell.longest_axis(root))
+    ax = _weighted_axis(piece, best, widths)
+    if ax is None:
+        ax = max(cand, key=rel) if cand else cell.longest_axis(root)
     if cand:
         top = max(cand, key=rel)
         if rel(ax) * 64 < rel(top):
             ax = top
     return ax
+
+
+#: Blocks whose D-G test :func:`_mu_split` re-solves (the best by a first ranking).
+SPLIT_CANDIDATES = 3
+#: The dihedral width (relative to the root) below which :func:`_empty_tank_split` leaves the axis choice to
+#: the enclosure.
+EMPTY_TANK_DIHEDRAL = 0.3
+
+
+def _empty_tank_split(cell: ParameterBox, root: ParameterBox, piece: CellPiece) -> int | None:
+    """The dihedral, for a cell at an empty tank whose Lyapunov route failed, while it is wide.
+
+    Near an empty tank the fuel sloshes only where its tank axis is nearly level (the fixity
+    margin of :func:`yawdamper.slosh.fixity_margin`: the travel shrinks with the fill, the
+    gravity component along the axis with the dihedral's distance from level), a narrow band of
+    dihedral.  A cell wide in dihedral carries the sloshing structure over all of it and fails;
+    halving the dihedral leaves most halves with the rigid structure alone (on the scheduled design
+    at ``k = 1``, fill 0..1/16 and dihedral -1.18..0.52 deg: proved in 0.2 s where -1.18..5.63 deg
+    failed after any split of the others).  A heuristic: which axis is split never affects
+    soundness.  None when the dihedral is narrower than :data:`EMPTY_TANK_DIHEDRAL` of the root.
+    """
+    if "dihedral" not in cell.names:
+        return None
+    i = cell.names.index("dihedral")
+    return i if cell.relative_widths(root)[i] > EMPTY_TANK_DIHEDRAL else None
+
+
+def _weighted_axis(piece: CellPiece, name: str, widths: Sequence[float]) -> int | None:
+    """The box axis through which coordinate ``name`` shrinks most: the largest weight x relative width.
+
+    A coordinate of several axes (a scheduled gain, an element coordinate of
+    :meth:`~.family.ClosedLoopFamily.pieces`) is split along the axis of its largest share of
+    the coordinate's width (:attr:`~.family.CellPiece.axis_weights`) times that axis' remaining
+    relative width; no axis below 1/64 of the widest.  None if it has none.
+    """
+    w = piece.axis_weights.get(name)
+    if w is None:
+        return None
+    widest = max(widths)
+    cand = [i for i, x in enumerate(w) if x != 0.0 and widths[i] * 64 >= widest and widths[i] > 0]
+    return max(cand, key=lambda i: abs(w[i]) * widths[i]) if cand else None
 
 
 def _axes(piece: CellPiece, name: str) -> list[int]:
@@ -561,7 +696,8 @@ def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
 
     At the failing frequency, each real block's channels and the remainder block's are scaled by
     1/2 in turn (the coordinate's range halved, in the upper LFT) and the D-G test's largest
-    eigenvalue recomputed; the block that lowers it most names the axis (the remainder block:
+    eigenvalue recomputed (re-solved for the :data:`SPLIT_CANDIDATES` blocks that lower it most
+    with the frequency's scalings kept); the block that lowers it most names the axis (the remainder block:
     the coordinate of largest remainder share).  Roos & Biannic's SMAC splits by such a
     sensitivity; a heuristic only (which axis is split never affects soundness).  Falls back to
     :func:`~.bnb.split_axis`.  No axis may shrink below 1/64 of the widest (relative to the root).
@@ -575,23 +711,35 @@ def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
     base = dg_scaling(M, lft.blocks, 1.0, full=lft.full)
     if base is None or not math.isfinite(w):
         return split_axis(cell, root, enc, piece)
-    gains: dict[str, float] = {}
+    Dm, Gm, lam0 = base
+    d = np.sqrt(np.maximum(np.real(np.diag(Dm)), 1e-300))
+    top = float(np.linalg.eigvalsh(phi(M, Dm, Gm, 1.0) / d[:, None] / d[None, :])[-1])
     groups = [(n, b) for n, b in zip(lft.names, lft.blocks, strict=True)] + [("", fb) for fb in lft.full]
-    for name, chans in groups:
+
+    def halved(chans: tuple[int, ...]) -> np.ndarray:
         s = np.ones(lft.q)
         s[list(chans)] = 0.5
-        sc = dg_scaling(s[:, None] * M, lft.blocks, 1.0, full=lft.full)
+        return s[:, None] * M
+
+    # a first ranking with the frequency's scalings kept (one eigenvalue per block), then the D-G
+    # test re-solved for the best SPLIT_CANDIDATES only (re-solving every block cost about 1 s per
+    # split, a fifth of the proof's time at k = 1)
+    proxy = [top - float(np.linalg.eigvalsh(phi(halved(ch), Dm, Gm, 1.0) / d[:, None] / d[None, :])[-1])
+             for _, ch in groups]
+    gains: dict[str, float] = {}
+    for j in sorted(range(len(groups)), key=lambda j: -proxy[j])[:SPLIT_CANDIDATES]:
+        name, chans = groups[j]
+        sc = dg_scaling(halved(chans), lft.blocks, 1.0, full=lft.full)
         if sc is None:
             continue
         if not name:  # the remainder: its largest share
             name = _largest_share(enc)
-        gains[name] = max(gains.get(name, -math.inf), base[2] - sc[2])
+        gains[name] = max(gains.get(name, -math.inf), lam0 - sc[2])
     widths = cell.relative_widths(root)
-    widest = max(widths)
     for name in sorted(gains, key=lambda n: -gains[n]):
-        axes = [i for i in _axes(piece, name) if widths[i] * 64 >= widest]
-        if axes:
-            return max(axes, key=widths.__getitem__)
+        ax = _weighted_axis(piece, name, widths)
+        if ax is not None:
+            return ax
     return split_axis(cell, root, enc, piece)
 
 

@@ -29,6 +29,16 @@ of ``Omega`` as limits of at least two eigenvalues in ``Omega``.  So there is no
 argument principle in this form: Ackermann, *Robust Control*, 2nd ed., 2002, sec. 3.1, the
 boundary crossing theorem.)
 
+C and D may be replaced by C'' and D'' for a *family* the LFT stands for: ``p -> X(p)``
+continuous and real on a convex parameter cell ``P``, every ``X(p)`` in ``L``.  C'': ``X(p_c)``
+at one point of ``P`` is Hurwitz with exactly one eigenvalue in ``|s| < r``; D'': no ``X(p)`` is
+singular.  The path is then ``X(p_c + t (p - p_c))``: real members of ``L`` (A and B hold on it),
+nonsingular, starting where C holds, and the argument above runs unchanged: every ``X(p)`` is
+Hurwitz.  What is proved is the family's stability (all a cell needs), not that of every member
+of ``L_R``; ``L`` may then be a superset of the family's image much larger than the family
+(:func:`~.envelope_mu.prove_envelope`'s element coordinates), whose corners need not be
+nonsingular (the determinant cover of :mod:`.envelope_mu` proves D'' on the cell itself).
+
 D is the mu test at ``w = 0`` restricted to real members.  The derivative factors, the gain
 scatter and the slosh damping enter with rank one (:func:`~.envelope_mu.cell_lft`), so
 ``det(-X)`` is affine in each of them separately (a rank-one update: ``det(Y + z u v') = det Y
@@ -62,6 +72,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,8 +108,16 @@ def cayley(sys: LFTData, r: float) -> LFTData:
     return LFTData(A2, B2, C2, D2, sys.blocks, sys.names, sys.full)
 
 
-def low_band_radius(A: np.ndarray, gap: float = 4.0) -> float | None:
+#: Exponents ``t`` of the low band radius ``|l1|^(1 - t) |l2|^t`` :func:`prove_low_band` may try,
+#: and how many radii at most.
+RADIUS_EXPONENTS = (0.2, 0.3, 0.5, 0.7)
+RADIUS_TRIES = 3
+
+
+def low_band_radius(A: np.ndarray, gap: float = 4.0, exponent: float = 0.5) -> float | None:
     """``r`` between the smallest and the next eigenvalue magnitude of ``A`` (geometric mean).
+
+    ``exponent`` ``t``: ``r = |l1|^(1 - t) |l2|^t`` (0.5: the geometric mean).
 
     None unless the smallest is real and the next is at least ``gap`` times farther out (then a
     whole-axis sweep is the better test), or when an eigenvalue's verified disc
@@ -112,7 +131,7 @@ def low_band_radius(A: np.ndarray, gap: float = 4.0) -> float | None:
     l1, l2 = ev[order[0]], ev[order[1]]
     if abs(l1.imag) > 1e-12 * max(1.0, abs(l1)) or abs(l2) < gap * abs(l1) or abs(l1) == 0.0:
         return None
-    r = math.sqrt(abs(l1) * abs(l2))
+    r = abs(l1) ** (1.0 - exponent) * abs(l2) ** exponent
     inside = np.abs(ev) + err < r
     outside = np.abs(ev) - err > r
     if not np.all(inside | outside) or int(inside.sum()) != 1:
@@ -238,6 +257,9 @@ class LowBand:
     failed : str
         The test that failed: ``"C"`` (the nominal), ``"D"`` (no singular real member), ``"A"``
         (the axis above ``r``) or ``"B"`` (the arc); empty when proved.
+    frequency : float or None
+        Where A or B failed, as a frequency of the LFT itself (B: ``r``, the arc's end, for a
+        split rule to look at); None otherwise.
     """
 
     proved: bool
@@ -246,34 +268,75 @@ class LowBand:
     solves: int
     fixed: tuple[str, ...] = ()
     failed: str = ""
+    frequency: float | None = None
 
 
 def prove_low_band(sys: LFTData, *, deadline: float | None = None, certify: bool = False,
-                   zero: LFTData | None = None, zero_proved: bool = False) -> LowBand | None:
+                   zero: LFTData | None = None, zero_proved: bool = False,
+                   zero_cover: Callable[[float], ZeroFrequency] | None = None) -> LowBand | None:
     """Tests A-D of the module docstring on a balanced LFT (None when the slowest mode is not a lone real root).
 
     ``zero``: the LFT of the zero-frequency test D when it differs from ``sys`` (columns no
     determinant depends on zeroed, :func:`~.envelope_mu.dc_columns`).  ``zero_proved``: the caller
     has proved D on a convex set of real members that holds every member it stands for (the
     determinant test of :mod:`.aperiodic` on the cell's enclosure, ``G0 + sum z_i G_i + Delta``
-    with ``|Delta| <= R``); the proof's segments then run inside that set.
+    with ``|Delta| <= R``); the proof's segments then run inside that set.  ``zero_cover``: where
+    neither holds, C'' and D'' of the module docstring for the family the caller stands for,
+    called with ``r`` once A and B are proved (it may cost many enclosures).
     """
-    r = low_band_radius(np.asarray(sys.A, dtype=float))
+    A0 = np.asarray(sys.A, dtype=float)
+    r = low_band_radius(A0)
     if r is None:
         return None
-    if not hurwitz_certificate(np.asarray(sys.A, dtype=float)):
+    if not hurwitz_certificate(A0):
         return LowBand(False, r, "the nominal is not proved stable", 0, failed="C")
     if zero_proved:
         zf = ZeroFrequency(True, "D by the determinant test (.aperiodic)", (), -math.inf)
+    elif zero_cover is not None:  # the vertex test has not been seen to prove what the cover cannot
+        zf = ZeroFrequency(False, "D left to the caller's cover", (), math.inf)
     else:
         zf = zero_frequency(zero, reference=sys) if zero is not None else zero_frequency(sys)
-    if not zf.proved:
+    if not zf.proved and zero_cover is None:
         return LowBand(False, r, zf.reason, 0, zf.fixed, "D")
-    a = prove_mu_below(sys, 1.0, deadline=deadline, certify=certify, w_min=r)
-    if not a.proved:
-        return LowBand(False, r, f"axis above r = {r:.3g} rad/s: {a.reason}", a.solves, failed="A")
-    arc = cayley(sys, r).balanced()
-    b = prove_mu_below(arc, 1.0, deadline=deadline, certify=certify, w_min=1.0)
-    if not b.proved:
-        return LowBand(False, r, f"arc |s| = {r:.3g}: {b.reason}", a.solves + b.solves, failed="B")
-    return LowBand(True, r, "", a.solves + b.solves, zf.fixed)
+    # the radius: the geometric mean first; A failing just above r (the slow root's pole still
+    # dominates M there) moves r out, B failing at s = -r (a real member's root on the arc) moves it
+    # in, along the exponent of |l1|^(1 - t) |l2|^t (RADIUS_EXPONENTS); any r proves the same
+    solves = 0
+    why, failed, where = "", "", None
+    tried: set[float] = set()
+    t = 0.5
+    for _ in range(RADIUS_TRIES):
+        tried.add(t)
+        rt = low_band_radius(A0, exponent=t)
+        if rt is None:
+            break
+        r = rt
+        a = prove_mu_below(sys, 1.0, deadline=deadline, certify=certify, w_min=r)
+        solves += a.solves
+        if not a.proved:
+            why, failed, where = f"axis above r = {r:.3g} rad/s: {a.reason}", "A", a.failed_at
+            out = [x for x in RADIUS_EXPONENTS if x > t and x not in tried]
+            if a.failed_at is not None and a.failed_at < 1.5 * r and out:
+                t = min(out)
+                continue
+            break
+        arc = cayley(sys, r).balanced()
+        b = prove_mu_below(arc, 1.0, deadline=deadline, certify=certify, w_min=1.0)
+        solves += b.solves
+        if not b.proved:
+            why, failed, where = f"arc |s| = {r:.3g}: {b.reason}", "B", r
+            inward = [x for x in RADIUS_EXPONENTS if x < t and x not in tried]
+            if b.failed_at is not None and math.isinf(b.failed_at) and inward:
+                t = max(inward)
+                continue
+            break
+        why, failed = "", ""
+        break
+    if failed:
+        return LowBand(False, r, why, solves, failed=failed, frequency=where)
+    if not zf.proved:
+        assert zero_cover is not None
+        zf = zero_cover(r)
+        if not zf.proved:
+            return LowBand(False, r, zf.reason, solves, zf.fixed, "D")
+    return LowBand(True, r, "", solves, zf.fixed)

@@ -409,10 +409,10 @@ def _up(x: flint.arb) -> float:
     return math.nextafter(float(x.abs_upper()), math.inf)
 
 
-def _balls(H: flint.acb_mat) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+def _balls(H: flint.acb_mat, tol: float = 1e-8) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Arb's enclosure of the eigenvalues of a ball matrix: midpoints and radii of the real and
     imaginary parts (rounded up, with ``1e-12`` relative for the midpoints' rounding to floats), or
-    None when they are not isolated or a ball is not small (``1e-8``) against its eigenvalue."""
+    None when they are not isolated or a ball is not small (``tol``) against its eigenvalue."""
     try:
         ev = H.eig(multiple=True)
     except ValueError:
@@ -422,7 +422,7 @@ def _balls(H: flint.acb_mat) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None
     for i, e in enumerate(ev):
         mag = _up(abs(e))
         a, b = _up(e.real.rad()), _up(e.imag.rad())
-        if not (math.isfinite(mag) and max(a, b) <= 1e-8 * max(1.0, mag)):
+        if not (math.isfinite(mag) and max(a, b) <= tol * max(1.0, mag)):
             return None
         slack = 1e-12 * max(1.0, mag)
         mid[i] = complex(float(e.real.mid()), float(e.imag.mid()))
@@ -430,19 +430,30 @@ def _balls(H: flint.acb_mat) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None
     return mid, r_re, r_im
 
 
-def eigenvalue_balls(X: np.ndarray, prec: int = 106, max_prec: int = 424) -> tuple[np.ndarray, np.ndarray] | None:
+def eigenvalue_balls(X: np.ndarray, prec: int = 106, max_prec: int = 424, radius: np.ndarray | None = None,
+                     tol: float = 1e-8) -> tuple[np.ndarray, np.ndarray] | None:
     """Verified enclosures of the eigenvalues of the float matrix ``X``: centres and radii.
 
     Every eigenvalue of ``X`` (with multiplicity) lies in a disc ``|lambda - c_i| <= r_i``
     (Arb's ``acb_mat_eig_multiple`` on the exact binary entries, at ``prec`` bits doubled up to
     ``max_prec`` until every ball is small against its eigenvalue).  None if not resolved.
+    ``radius``: an entrywise radius (real, ``>= 0``); the discs then hold the eigenvalues of
+    every real matrix ``Y`` with ``|Y - X| <= radius`` (Arb's balls: the result encloses that of
+    every point of the input balls).  ``tol``: the largest ball radius accepted, relative to
+    ``max(1, |lambda|)`` (Arb's enclosure of a ball matrix is much wider than its radius).
     """
     import flint
 
     with flint.ctx.workprec(prec):
-        out = _balls(_acb(X))
+        M = _acb(X)
+        if radius is not None:
+            R = np.asarray(radius, dtype=float)
+            Xr = np.asarray(X, dtype=float)
+            M = flint.acb_mat([[flint.acb(flint.arb(float(Xr[i, j]), float(R[i, j])), 0)
+                                for j in range(Xr.shape[1])] for i in range(Xr.shape[0])])
+        out = _balls(M, tol)
     if out is None:
-        return None if prec >= max_prec else eigenvalue_balls(X, 2 * prec, max_prec)
+        return None if prec >= max_prec else eigenvalue_balls(X, 2 * prec, max_prec, radius, tol)
     mid, a, b = out
     return mid, np.hypot(a, b) * (1.0 + 1e-15)
 
