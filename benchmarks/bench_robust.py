@@ -99,7 +99,8 @@ def main() -> None:
 def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     """The proof over the whole envelope (robust_margin's) as shipped and against its baselines, and a global search.
 
-    The baselines in the same process are the same proof with the plain mean value form
+    The baselines in the same process are the same proof without the element coordinates
+    (``family.ELEMENT_COORDINATES`` off: the box's own coordinates with the products), with the plain mean value form
     (``sequential=False``), with :mod:`yawdamper.robust.lowband` switched off as well
     (``low_band=False``: the whole-axis sweep alone), and, the other way, the shipped proof on
     two worker processes (started and warmed before the clock).  The global search (scipy's
@@ -123,14 +124,20 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     ex = executor_from(None, 2)
     assert ex is not None
     list(ex.map(_warm, range(4)))
-    variants = (("shipped", True, True, None), ("plain mean value form", True, False, None),
+    from yawdamper.robust import family as family_module
+
+    variants = (("shipped", True, True, None), ("factor coordinates", True, True, None),
+                ("plain mean value form", True, False, None),
                 ("plain form, whole-axis only", False, False, None), ("shipped, 2 workers", True, True, ex))
     try:
         for label, low_band, sequential, executor in variants:
+            # the baseline without the element coordinates (the box's own, with the products), in this process
+            family_module.ELEMENT_COORDINATES = label != "factor coordinates"
             t0, c0 = time.perf_counter(), time.process_time()
             pm = envelope_margin.envelope_robust_margin(plant, design, names, time_limit=120.0, low_band=low_band,
                                                     sequential=sequential, executor=executor)
             t, cpu = time.perf_counter() - t0, time.process_time() - c0
+            family_module.ELEMENT_COORDINATES = True
             lows[label] = pm.lower
             for tr in pm.trials:
                 if tr.k == 0.25 and tr.status == "certified":
