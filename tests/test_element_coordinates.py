@@ -175,3 +175,24 @@ def test_the_cover_refuses_a_wrong_count_and_gives_up_at_its_budget(monkeypatch)
     monkeypatch.setattr(em, "COVER_CELLS", 1)
     small = task(0.05)
     assert not small.proved and "D''" in small.reason
+
+
+def test_the_cover_refuses_a_callable_damper_schedule():
+    """Review finding: ``pieces()`` freezes a callable ``damper_fn`` at each box's centre (only a
+    Design's schedule becomes a coordinate), so the cover's parts would not be the cell's family:
+    refused, never a pass."""
+    import time
+
+    import yawdamper.robust.envelope_mu as em
+    from yawdamper.loop import YawDamper
+
+    fam0, box = _cell(1.0, (0.375, 0.5), (-2.0, -1.18), slosh_damping=(0.1, 0.5))
+    damper = fam0.damper_fn(0.4, math.radians(-1.5))
+
+    def schedule(fill: float, dihedral: float) -> YawDamper:
+        return damper
+
+    fam = ClosedLoopFamily(fam0.plant, schedule, tanks=fam0.tanks, formulation=fam0.formulation)
+    s = next(p for p in fam0.pieces(box, small_fill=True) if p.structure).structure
+    out = em._CoverTask(fam, box, box, s, time.monotonic() + 30.0, True)(0.05)
+    assert not out.proved and "callable" in out.reason

@@ -86,10 +86,6 @@ class MatrixEnclosure:
     remainder_parts : ndarray (k + 1,)
         Norms of the centre's rounding enclosure and of each coordinate's remainder share
         (for choosing a split axis).
-    centre_radius : ndarray (n, n) or None
-        Entrywise bound of the centre's rounding enclosure alone (scaled states): the exact
-        matrix at the cell's centre lies in ``G0 +- centre_radius`` (part of ``R``).  None where
-        unknown.
     """
 
     G0: np.ndarray
@@ -100,7 +96,6 @@ class MatrixEnclosure:
     states: tuple[str, ...]
     scale: np.ndarray
     remainder_parts: np.ndarray
-    centre_radius: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -155,7 +150,7 @@ class MatrixEnclosure:
         R = R + 2 * _U * (np.abs(self.G0) + np.sum(np.abs(self.slopes), axis=0))
         return MatrixEnclosure(G0=self.G0, slopes=slopes, remainder=R, eps=norm2_bound(R),
                                coordinates=self.coordinates, states=self.states, scale=self.scale,
-                               remainder_parts=parts, centre_radius=self.centre_radius)
+                               remainder_parts=parts)
 
     @classmethod
     def from_affine(cls, A0: np.ndarray, slopes: Sequence[np.ndarray] = (), eps: float = 0.0,
@@ -362,4 +357,4 @@ def enclose(fn: Callable[[Mapping[str, Real]], tuple[np.ndarray, tuple[str, ...]
         parts = [parts[0], *plain_parts]
     pn = np.array([norm2_bound(q * S) if np.all(np.isfinite(q)) else math.inf for q in parts])
     return MatrixEnclosure(G0=G0s, slopes=slopes_s, remainder=Rs, eps=eps, coordinates=tuple(coords),
-                           states=tuple(states), scale=t, remainder_parts=pn, centre_radius=parts[0] * S)
+                           states=tuple(states), scale=t, remainder_parts=pn)

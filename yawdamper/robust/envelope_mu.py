@@ -87,6 +87,8 @@ from typing import Literal
 
 import numpy as np
 
+from ..design.schema import Design
+from ..loop import YawDamper
 from ..parallel import executor_workers
 from ..threads import one_blas_thread
 from .aperiodic import Nonsingular, vertex_nonsingular
@@ -468,6 +470,10 @@ class _CoverTask:
         fam, cell = self.family, self.cell
         if not isinstance(fam, ClosedLoopFamily):
             return ZeroFrequency(False, "D'': only for the closed-loop family", (), math.inf)
+        if not isinstance(fam.design, Design | YawDamper):
+            # a callable damper_fn is frozen at each box's centre by pieces() (only a Design's
+            # schedule becomes a coordinate), so the parts would not be the cell's family
+            return ZeroFrequency(False, "D'': a callable damper schedule is not enclosed over a cell", (), math.inf)
         # C'': the centre member, enclosed at the centre point of the cell
         c = tuple(float(v) for v in cell.point(np.zeros(len(cell.names))))
         pt = ParameterBox(cell.names, c, c)

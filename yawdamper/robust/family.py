@@ -678,11 +678,15 @@ class ClosedLoopFamily:
         (interval gradients).
         """
         k = len(coords)
-        vals: dict[str, Real] = dict(fixed)
+        # fixed values as point intervals (as enclose() takes them): what depends on them alone is
+        # then enclosed too, not computed in floats
+        vals: dict[str, Real] = {key: Interval(v, v) if isinstance(v, float | int) else v for key, v in fixed.items()}
         for i, c in enumerate(coords):
             vals[c.name] = Interval.variable(_down(c.centre - c.half_width), _up(c.centre + c.half_width), i, k)
-        vals.setdefault("sqrt_fill", math.sqrt(self.nominal("fill")))
-        vals.setdefault("dihedral", self.nominal("dihedral"))
+        for key in ("sqrt_fill", "dihedral"):
+            if key not in vals:
+                nom = math.sqrt(self.nominal("fill")) if key == "sqrt_fill" else self.nominal("dihedral")
+                vals[key] = Interval(nom, nom)
         n_ax = len(next(iter(weights.values()))) if weights else 0
         drop = {"sqrt_fill", "slosh_frequency_factor", "slosh_damping", "slosh_mass_factor"}
         out = [c for c in coords if c.name not in drop]

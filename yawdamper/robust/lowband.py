@@ -31,7 +31,7 @@ boundary crossing theorem.)
 
 C and D may be replaced by C'' and D'' for a *family* the LFT stands for: ``p -> X(p)``
 continuous and real on a convex parameter cell ``P``, every ``X(p)`` in ``L``.  C'': ``X(p_c)``
-at one point of ``P`` is Hurwitz with exactly one eigenvalue in ``|s| < r``; D'': no ``X(p)`` is
+at one point of ``P`` is Hurwitz with at most one eigenvalue in ``|s| < r``; D'': no ``X(p)`` is
 singular.  The path is then ``X(p_c + t (p - p_c))``: real members of ``L`` (A and B hold on it),
 nonsingular, starting where C holds, and the argument above runs unchanged: every ``X(p)`` is
 Hurwitz.  What is proved is the family's stability (all a cell needs), not that of every member
