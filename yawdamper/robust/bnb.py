@@ -617,9 +617,11 @@ def certificate_map(plant: Plant, design: DesignLike, box: ParameterBox | None =
     Parameters
     ----------
     plant : Plant
-    design : Design, YawDamper or callable ``damper_fn(fill, dihedral)``
+    design : Design or YawDamper
         A :class:`~yawdamper.design.schema.Design` also gives the formulation, the envelope
-        (box and tanks) and its name.
+        (box and tanks) and its name.  A callable ``damper_fn(fill, dihedral)`` is refused
+        (:meth:`~.family.ClosedLoopFamily.pieces`: only a Design's schedule tables are enclosed
+        over a cell).
     box : ParameterBox, optional
         Default: the design's envelope, else fill 0..1 x dihedral -2..7 deg.
     criterion : {"stability", "spiral_decay", "dutch_roll"}

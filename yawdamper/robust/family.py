@@ -292,7 +292,10 @@ class ClosedLoopFamily:
     plant : Plant
         Nominal plant.
     design : Design, YawDamper or callable
-        The yaw damper, possibly scheduled on ``(fill, dihedral)``.
+        The yaw damper, possibly scheduled on ``(fill, dihedral)``.  A callable
+        ``damper_fn(fill, dihedral)`` serves the point model (:meth:`point`,
+        :meth:`state_matrix`) only: :meth:`pieces` refuses it, since only a Design's schedule
+        tables can be enclosed over a cell.
     tanks : tuple of str
         Tanks whose fill, damping, factors and axis offset are the box parameters (default
         the design envelope's, else the inboard main pair).
@@ -615,6 +618,11 @@ class ClosedLoopFamily:
             in the box's own (the certificate maps).
         """
         check_plant_parameters(box.names)
+        if not isinstance(self.design, Design | YawDamper):
+            # the damper would be frozen at the box's centre: no enclosure of the cell's family
+            raise InputError("a callable damper schedule cannot be enclosed over a cell; give a Design (its "
+                             "[schedule] tables are) or a fixed YawDamper", key="design",
+                             value=type(self.design).__name__)
         coords, fixed, weights = box_coordinates(box)
         gain, washout = self.schedule_ranges(box)
         for key, rng in (("gain", gain), ("washout", washout)):
