@@ -179,8 +179,8 @@ def test_the_cover_refuses_a_wrong_count_and_gives_up_at_its_budget(monkeypatch)
 
 def test_the_cover_refuses_a_callable_damper_schedule():
     """Review finding: ``pieces()`` froze a callable ``damper_fn`` at each box's centre (only a
-    Design's schedule becomes a coordinate), so no enclosure held the cell's family: the cover
-    refuses it and ``pieces()`` raises, never a pass."""
+    Design's schedule becomes a coordinate), so no enclosure held the cell's family: ``pieces()``
+    raises, and with it the cover, never a pass."""
     import time
 
     import yawdamper.robust.envelope_mu as em
@@ -194,10 +194,10 @@ def test_the_cover_refuses_a_callable_damper_schedule():
 
     fam = ClosedLoopFamily(fam0.plant, schedule, tanks=fam0.tanks, formulation=fam0.formulation)
     s = next(p for p in fam0.pieces(box, small_fill=True) if p.structure).structure
-    out = em._CoverTask(fam, box, box, s, time.monotonic() + 30.0, True)(0.05)
-    assert not out.proved and "callable" in out.reason
-    # and no enclosure of such a family at all (the certificate maps and the mu route alike)
     from yawdamper.errors import InputError
 
+    with pytest.raises(InputError, match="callable damper schedule"):
+        em._CoverTask(fam, box, box, s, time.monotonic() + 30.0, True)(0.05)
+    # and no enclosure of such a family at all (the certificate maps and the mu route alike)
     with pytest.raises(InputError, match="callable damper schedule"):
         fam.pieces(box)

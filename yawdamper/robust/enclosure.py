@@ -66,6 +66,16 @@ class Coordinate:
     centre: float
     half_width: float
 
+    @classmethod
+    def covering(cls, name: str, lo: float, hi: float) -> Coordinate:
+        """The coordinate whose ``[c - h, c + h]`` covers ``[lo, hi]`` in exact arithmetic.
+
+        ``c`` is the rounded midpoint and ``h`` one ulp above the rounded reach from it to
+        either end (the one rounding rule of every cell coordinate).
+        """
+        c = 0.5 * (lo + hi)
+        return cls(name, c, math.nextafter(max(c - lo, hi - c), math.inf))
+
 
 @dataclass(frozen=True)
 class MatrixEnclosure:

@@ -87,8 +87,6 @@ from typing import Literal
 
 import numpy as np
 
-from ..design.schema import Design
-from ..loop import YawDamper
 from ..parallel import executor_workers
 from ..threads import one_blas_thread
 from .aperiodic import Nonsingular, vertex_nonsingular
@@ -459,7 +457,7 @@ class _CoverTask:
     pass) after :data:`COVER_CELLS` parts, :data:`COVER_DEPTH` halvings or at the deadline.
     """
 
-    family: ClosedLoopFamily | CustomFamily
+    family: ClosedLoopFamily
     cell: ParameterBox
     root: ParameterBox
     structure: Structure
@@ -468,21 +466,14 @@ class _CoverTask:
 
     def __call__(self, r: float) -> ZeroFrequency:
         fam, cell = self.family, self.cell
-        if not isinstance(fam, ClosedLoopFamily):
-            return ZeroFrequency(False, "D'': only for the closed-loop family", (), math.inf)
-        if not isinstance(fam.design, Design | YawDamper):
-            # a callable damper_fn is frozen at each box's centre by pieces() (only a Design's
-            # schedule becomes a coordinate), so the parts would not be the cell's family
-            return ZeroFrequency(False, "D'': a callable damper schedule is not enclosed over a cell", (), math.inf)
         # C'': the centre member, enclosed at the centre point of the cell
         c = tuple(float(v) for v in cell.point(np.zeros(len(cell.names))))
         pt = ParameterBox(cell.names, c, c)
         pc = fam.pieces(pt, structures=(self.structure,), element_coordinates=False)[0]
         e0 = enclose(pc.fn, pc.coords, pc.fixed, scales=pc.scales)
         # every member of the point's enclosure (a coordinate left by the outward rounding of sqrt(fill)
-        # has a tiny width): G0 + sum z_i G_i + Delta lies in G0 +- (R + sum |G_i|)
-        rad = (e0.remainder + np.sum(np.abs(e0.slopes), axis=0)) * (1.0 + 1e-12) if len(e0.slopes) else e0.remainder
-        balls = eigenvalue_balls(e0.G0, radius=rad, tol=1e-3)
+        # has a tiny width), all coordinates folded into the remainder: G0 +- R
+        balls = eigenvalue_balls(e0.G0, radius=e0.folded(0).remainder, tol=1e-3)
         if balls is None:
             return ZeroFrequency(False, "C'': the centre's eigenvalues are not resolved", (), math.inf)
         ev, err = balls
@@ -711,7 +702,7 @@ def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
     Measured on the scheduled design (the whole envelope, 60-100 s, one process): at k = 1, where
     the cells fail near the slosh mode (0.30 rad/s), 3.4 % of the volume certified against 0.5 %
     with the enclosure-share rule; at k = 3/8 (the cells fail in the low band) 10.9 % against
-    11.1 %, the same.  Used for the whole-axis sweep only (on the low band's it changed nothing).
+    11.1 %, the same.  Also where the low band's A or B failed (at that frequency; ``r`` for the arc).
     """
     M = frequency_response(lft, w)
     base = dg_scaling(M, lft.blocks, 1.0, full=lft.full)
@@ -719,7 +710,11 @@ def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
         return split_axis(cell, root, enc, piece)
     Dm, Gm, lam0 = base
     d = np.sqrt(np.maximum(np.real(np.diag(Dm)), 1e-300))
-    top = float(np.linalg.eigvalsh(phi(M, Dm, Gm, 1.0) / d[:, None] / d[None, :])[-1])
+
+    def kept(Mx: np.ndarray) -> float:  # the D-G test's largest eigenvalue with this frequency's scalings
+        return float(np.linalg.eigvalsh(phi(Mx, Dm, Gm, 1.0) / d[:, None] / d[None, :])[-1])
+
+    top = kept(M)
     groups = [(n, b) for n, b in zip(lft.names, lft.blocks, strict=True)] + [("", fb) for fb in lft.full]
 
     def halved(chans: tuple[int, ...]) -> np.ndarray:
@@ -730,8 +725,7 @@ def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
     # a first ranking with the frequency's scalings kept (one eigenvalue per block), then the D-G
     # test re-solved for the best SPLIT_CANDIDATES only (re-solving every block cost about 1 s per
     # split, a fifth of the proof's time at k = 1)
-    proxy = [top - float(np.linalg.eigvalsh(phi(halved(ch), Dm, Gm, 1.0) / d[:, None] / d[None, :])[-1])
-             for _, ch in groups]
+    proxy = [top - kept(halved(ch)) for _, ch in groups]
     gains: dict[str, float] = {}
     for j in sorted(range(len(groups)), key=lambda j: -proxy[j])[:SPLIT_CANDIDATES]:
         name, chans = groups[j]

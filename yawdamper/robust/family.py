@@ -96,9 +96,7 @@ def box_coordinates(box: ParameterBox) -> tuple[list[Coordinate], dict[str, Real
         lo, hi = box.coordinate_bounds(i)
         key = "sqrt_fill" if n == "fill" else n
         if hi > lo:
-            # [c - h, c + h] covers [lo, hi] in exact arithmetic: h one ulp above the rounded reach
-            c = 0.5 * (lo + hi)
-            coords.append(Coordinate(key, c, math.nextafter(max(c - lo, hi - c), math.inf)))
+            coords.append(Coordinate.covering(key, lo, hi))
             weights[key] = tuple(1.0 if j == i else 0.0 for j in range(len(box.names)))
         else:
             fixed[key] = lo
@@ -135,13 +133,22 @@ def _product_coordinate(name: str, a: Coordinate, b: Coordinate | None) -> tuple
         blo, bhi = _down(b.centre - b.half_width), _up(b.centre + b.half_width)
         ends = [alo * blo, alo * bhi, ahi * blo, ahi * bhi]
         sa, sb = a.half_width * abs(b.centre), b.half_width * abs(a.centre)
-    lo, hi = _down(min(ends)), _up(max(ends))
-    c = 0.5 * (lo + hi)
-    return Coordinate(name, c, _up(max(c - lo, hi - c))), sa, sb
+    return Coordinate.covering(name, _down(min(ends)), _up(max(ends))), sa, sb
 
 
-def product_coordinates(coords: list[Coordinate], fixed: dict[str, Real],
-                        weights: dict[str, tuple[float, ...]]) -> list[Coordinate]:
+def _spread_weights(shares: Sequence[tuple[str, float]], weights: Mapping[str, tuple[float, ...]]
+                    ) -> tuple[float, ...]:
+    """Split weights of a coordinate made of others: theirs, by their shares of its width."""
+    tot = sum(v for _, v in shares) or 1.0
+    n_ax = len(next(iter(weights.values()))) if weights else 0
+    w = [0.0] * n_ax
+    for src, v in shares:
+        for j, x in enumerate(weights.get(src, ())):
+            w[j] += x * v / tot
+    return tuple(w)
+
+
+def product_coordinates(coords: list[Coordinate], weights: dict[str, tuple[float, ...]]) -> list[Coordinate]:
     """The enclosure's coordinates of a cell, with products that make the model affine.
 
     The closed loop depends on the slosh frequency factor ``f`` and damping ``zeta`` only
@@ -167,14 +174,8 @@ def product_coordinates(coords: list[Coordinate], fixed: dict[str, Real],
         nonlocal out
         out = [c for c in out if c.name not in drop]
         for key, (co, shares) in new.items():
-            tot = sum(v for _, v in shares) or 1.0
-            n_ax = len(next(iter(weights.values()))) if weights else 0
-            w = [0.0] * n_ax
-            for src, v in shares:
-                for j, x in enumerate(weights.get(src, ())):
-                    w[j] += x * v / tot
             out.append(co)
-            weights[key] = tuple(w)
+            weights[key] = _spread_weights(shares, weights)
         for d in drop:
             weights.pop(d, None)
 
@@ -190,6 +191,14 @@ def product_coordinates(coords: list[Coordinate], fixed: dict[str, Real],
         G, sg, sk = _product_coordinate("gain", g, k)
         replace_pair({"gain": (G, (("gain", sg), ("gain_factor", sk)))}, ("gain", "gain_factor"))
     return out
+
+
+def _model_values(values: Mapping[str, float]) -> dict[str, Real]:
+    """A point's parameter values as the model code takes them: ``sqrt_fill`` for the fill, and no
+    gain factor (the damper of :meth:`ClosedLoopFamily.damper_point` carries it)."""
+    vals: dict[str, Real] = {k: v for k, v in values.items() if k not in ("fill", "gain_factor")}
+    vals["sqrt_fill"] = math.sqrt(values["fill"])
+    return vals
 
 
 class _ConstantDamper:
@@ -554,8 +563,7 @@ class ClosedLoopFamily:
         """The closed-loop state matrix ``E^-1 A`` at a point (floats; the actual structure by default)."""
         s = self.structure_at(values) if structure is None else structure
         d = self.damper_point(values)
-        vals: dict[str, Real] = {k: v for k, v in values.items() if k not in ("fill", "gain_factor")}
-        vals["sqrt_fill"] = math.sqrt(values["fill"])
+        vals = _model_values(values)
         A, states, _ = self.state_space(vals, s, gain=d.gain, washout=d.washout, servo_damping=_servo_damping(d))
         return np.asarray(A, dtype=float), states
 
@@ -576,8 +584,7 @@ class ClosedLoopFamily:
         """
         vals = self.values(names, theta)
         d = self.damper_point(vals)
-        plain: dict[str, Real] = {k: v for k, v in vals.items() if k not in ("fill", "gain_factor")}
-        plain["sqrt_fill"] = math.sqrt(vals["fill"])
+        plain = _model_values(vals)
         out = {k: float(v) for k, v in plain.items()}
         if "gain_factor" in vals:
             out["gain_factor"] = float(vals["gain_factor"])
@@ -634,7 +641,7 @@ class ClosedLoopFamily:
             else:
                 fixed[key] = rng.centre
         base, base_weights = list(coords), dict(weights)
-        coords = product_coordinates(coords, fixed, weights)
+        coords = product_coordinates(coords, weights)
         centre = self.values(box.names, tuple(box.point(np.zeros(len(box.names)))))
         d0 = self.damper_fn(centre["fill"], centre["dihedral"])  # the unscheduled part
         lo_fill = box.value("fill", self.nominal("fill"))[0]
@@ -695,7 +702,6 @@ class ClosedLoopFamily:
             if key not in vals:
                 nom = math.sqrt(self.nominal("fill")) if key == "sqrt_fill" else self.nominal("dihedral")
                 vals[key] = Interval(nom, nom)
-        n_ax = len(next(iter(weights.values()))) if weights else 0
         drop = {"sqrt_fill", "slosh_frequency_factor", "slosh_damping", "slosh_mass_factor"}
         out = [c for c in coords if c.name not in drop]
         w_out = {key: v for key, v in weights.items() if key not in drop}
@@ -708,18 +714,11 @@ class ClosedLoopFamily:
                     return None
                 if not (math.isfinite(lo) and math.isfinite(hi)):
                     return None
-                lo, hi = _down(lo), _up(hi)
-                m = 0.5 * (lo + hi)
-                out.append(Coordinate(key + el.name, m, _up(max(m - lo, hi - m))))
-                shares = [max(abs(a), abs(b)) * coords[i].half_width
+                out.append(Coordinate.covering(key + el.name, _down(lo), _up(hi)))
+                shares = [(coords[i].name, max(abs(a), abs(b)) * coords[i].half_width)
                           for i, (a, b) in enumerate(v.grad)] if isinstance(v, Interval) and v.grad else []
-                tot = sum(shares) or 1.0
-                wv = [0.0] * n_ax
-                for i, sh in enumerate(shares):
-                    for j, x in enumerate(weights.get(coords[i].name, ())):
-                        wv[j] += x * sh / tot
-                w_out[key + el.name] = tuple(wv)
-        return product_coordinates(out, dict(fixed), w_out), w_out
+                w_out[key + el.name] = _spread_weights(shares, weights)
+        return product_coordinates(out, w_out), w_out
 
     def reference_scale(self, structure: Structure, small_fill: bool = False) -> np.ndarray:
         """State balancing of ``structure`` at the nominal point with the envelope tanks half full.

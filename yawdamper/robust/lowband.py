@@ -307,7 +307,7 @@ def prove_low_band(sys: LFTData, *, deadline: float | None = None, certify: bool
     t = 0.5
     for _ in range(RADIUS_TRIES):
         tried.add(t)
-        rt = low_band_radius(A0, exponent=t)
+        rt = r if t == 0.5 else low_band_radius(A0, exponent=t)  # 0.5: the radius computed above
         if rt is None:
             break
         r = rt

@@ -396,10 +396,17 @@ def hamiltonian(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, beta: float, eps: 
     return np.vstack([top, bot])
 
 
-def _acb(X: np.ndarray) -> flint.acb_mat:
-    """The float (or complex) matrix ``X`` as an exact Arb ball matrix (binary numbers: no rounding)."""
+def _acb(X: np.ndarray, radius: np.ndarray | None = None) -> flint.acb_mat:
+    """The float (or complex) matrix ``X`` as an exact Arb ball matrix (binary numbers: no rounding).
+
+    ``radius``: an entrywise real radius of the balls (``X`` real), rounded up by Arb.
+    """
     import flint
 
+    if radius is not None:
+        Xr, R = np.asarray(X, dtype=float), np.asarray(radius, dtype=float)
+        return flint.acb_mat([[flint.acb(flint.arb(float(x), float(r)), 0) for x, r in zip(xrow, rrow, strict=True)]
+                              for xrow, rrow in zip(Xr, R, strict=True)])
     Z = np.asarray(X, dtype=complex)
     return flint.acb_mat([[flint.acb(float(z.real), float(z.imag)) for z in row] for row in Z])
 
@@ -445,13 +452,7 @@ def eigenvalue_balls(X: np.ndarray, prec: int = 106, max_prec: int = 424, radius
     import flint
 
     with flint.ctx.workprec(prec):
-        M = _acb(X)
-        if radius is not None:
-            R = np.asarray(radius, dtype=float)
-            Xr = np.asarray(X, dtype=float)
-            M = flint.acb_mat([[flint.acb(flint.arb(float(Xr[i, j]), float(R[i, j])), 0)
-                                for j in range(Xr.shape[1])] for i in range(Xr.shape[0])])
-        out = _balls(M, tol)
+        out = _balls(_acb(X, radius), tol)
     if out is None:
         return None if prec >= max_prec else eigenvalue_balls(X, 2 * prec, max_prec, radius, tol)
     mid, a, b = out
