@@ -427,25 +427,36 @@ def test_a_cell_at_the_empty_tank_is_proved_by_the_lyapunov_route_only(monkeypat
 
 def test_a_failed_sweep_is_split_along_the_parameter_that_matters_at_its_frequency():
     """A lightly damped oscillator ``x'' + (0.02 + 0.03 y) x' + (1 + 0.2 z) x = 0`` (``z`` the slosh
-    frequency factor's offset, ``y`` N_r''s, each over +-1 after scaling): unstable for ``y < -2/3``,
-    so the sweep fails near ``w = 1``.  Closed form: ``y`` alone moves the pole across the axis,
-    ``z`` only along it (the resonance stays within 0.89..1.10 rad/s), so the sensitivity rule
-    splits ``y`` (axis 1), where the enclosure-share rule, led by the larger slope of ``z``,
-    splits ``z`` (axis 0)."""
+    frequency factor's offset, ``y`` N_r''s) beside a fast decoupled mode ``w' = -(5 + 3 u) w``
+    (``u`` L_p''s), each over +-1 after scaling: the sweep fails below the resonance (0.89 rad/s).
+    Oracle: the D-G upper bound of mu there (bisection, 1e-4) with each block's range halved in turn
+    (0.97 at the cell: 0.49 with ``z`` halved, 0.75 with ``y``, 0.97 with ``u``).  The sensitivity
+    rule splits the block that lowers it most, ``z`` (axis 0), where the enclosure-share rule, led
+    by the largest slope, ``u``'s, splits ``u`` (axis 2), which cannot help."""
     from yawdamper.robust import envelope_mu as em
     from yawdamper.robust.bnb import split_axis
 
     def fn(v):
         z = (v["slosh_frequency_factor"] - 1.0) / 0.2
         y = (v["N_r'"] - 1.0) / 0.2
-        return np.array([[0.0, 1.0], [-(1.0 + 0.2 * z), -(0.02 + 0.03 * y)]], dtype=object)
+        u = (v["L_p'"] - 1.0) / 0.2
+        return np.array([[0.0, 1.0, 0.0], [-(1.0 + 0.2 * z), -(0.02 + 0.03 * y), 0.0],
+                         [0.0, 0.0, -(5.0 + 3.0 * u)]], dtype=object)
 
-    fam = CustomFamily(fn, ("x", "xdot"))
-    box = ParameterBox(("slosh_frequency_factor", "N_r'"), (0.8, 0.8), (1.2, 1.2))
+    fam = CustomFamily(fn, ("x", "xdot", "w"))
+    box = ParameterBox(("slosh_frequency_factor", "N_r'", "L_p'"), (0.8, 0.8, 0.8), (1.2, 1.2, 1.2))
     piece = fam.pieces(box)[0]
     enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales)
     bal = cell_lft(enc).lft.balanced()
     sw = realmu.prove_mu_below(bal, 1.0)
     assert not sw.proved and sw.failed_at is not None and 0 < sw.failed_at < math.inf
-    assert em._mu_split(box, box, enc, piece, bal, sw.failed_at) == 1
-    assert split_axis(box, box, enc, piece) == 0
+    mus = []
+    for chans in bal.blocks:
+        h = np.ones(bal.q)
+        h[list(chans)] = 0.5
+        half = realmu.LFTData(bal.A, bal.B, h[:, None] * bal.C, h[:, None] * bal.D, bal.blocks, bal.names, bal.full)
+        mus.append(realmu.mu_upper(half, sw.failed_at, rtol=1e-4))
+    best = bal.names[int(np.argmin(mus))]
+    assert best == "slosh_frequency_factor"
+    assert box.names[em._mu_split(box, box, enc, piece, bal, sw.failed_at)] == best
+    assert box.names[split_axis(box, box, enc, piece)] == "L_p'"

@@ -24,6 +24,9 @@ from .solver import is_solver_failure
 
 __all__ = ["DirectDG"]
 
+#: SciPy's default relative tolerance of L-BFGS-B (``factr = 1e7``): :class:`DiagonalDG`'s default.
+FTOL = 2.220446049250313e-09
+
 
 def _svec_index(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Upper triangle, column by column, with ``sqrt 2`` on the off-diagonal (Clarabel's PSD triangle)."""
@@ -87,8 +90,12 @@ class DirectDG:
         x = np.asarray(sol.x, dtype=float)
         return x if np.all(np.isfinite(x)) else None
 
-    def solve(self, M: np.ndarray, beta: float) -> tuple[np.ndarray, np.ndarray, float] | None:
-        """``(D, G, t)`` as ``realmu._Problem.solve`` (second stage kept only if re-checked better)."""
+    def solve(self, M: np.ndarray, beta: float, ftol: float | None = None
+              ) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """``(D, G, t)`` as ``realmu._Problem.solve`` (second stage kept only if re-checked better).
+
+        ``ftol`` is ignored (an interior-point solve).
+        """
         import clarabel
 
         from .realmu import phi
@@ -282,8 +289,12 @@ class DiagonalDG(ScaledNormD):
         np.add.at(gx, self.inv, dx)
         return float(lam[-1]), np.concatenate([gx, dg[self.real]])
 
-    def solve(self, M: np.ndarray, beta: float) -> tuple[np.ndarray, np.ndarray, float] | None:
-        """``(D, G, t)``: ``t = (f - beta^2) / max(1, ||M||)^2`` at the scalings found."""
+    def solve(self, M: np.ndarray, beta: float, ftol: float = FTOL) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """``(D, G, t)``: ``t = (f - beta^2) / max(1, ||M||)^2`` at the scalings found.
+
+        ``ftol``: L-BFGS-B's relative decrease per iteration below which it stops
+        (:data:`~.realmu.SWEEP_FTOL` for the frequency sweep).
+        """
         from scipy.optimize import minimize
 
         start = super().solve(M, beta)
@@ -300,7 +311,8 @@ class DiagonalDG(ScaledNormD):
         p0 = np.concatenate([y0, np.zeros(nr)])
         try:
             res = minimize(f, p0, jac=True, method="L-BFGS-B",
-                           bounds=[(-30.0, 30.0)] * self.ng + [(-1e3, 1e3)] * nr, options={"maxiter": 200})
+                           bounds=[(-30.0, 30.0)] * self.ng + [(-1e3, 1e3)] * nr,
+                           options={"maxiter": 200, "ftol": ftol})
             p = np.asarray(res.x) if res.fun <= f(p0)[0] else p0
         except (ValueError, np.linalg.LinAlgError):
             p = p0

@@ -109,8 +109,8 @@ class MatrixEnclosure:
 
     @property
     def n(self) -> int:
-        """State dimension."""
-        return self.G0.shape[0]
+        """State dimension (the columns: a stack of square matrices, :func:`enclose`, has more rows)."""
+        return self.G0.shape[1]
 
     def at(self, z: Sequence[float]) -> np.ndarray:
         """``G0 + sum z_i G_i``."""
@@ -268,6 +268,9 @@ def enclose(fn: Callable[[Mapping[str, Real]], tuple[np.ndarray, tuple[str, ...]
             order: Sequence[int] | None = None) -> MatrixEnclosure:
     """Enclose the square matrix ``fn(values) -> (G, states)`` over a cell.
 
+    ``G`` may also be a vertical stack of square matrices (``s n x n``, a pencil's pair: each is
+    scaled by the same state similarity ``T^-1 G_k T``, chosen from the balancing of the last).
+
     Parameters
     ----------
     fn : callable
@@ -352,8 +355,11 @@ def enclose(fn: Callable[[Mapping[str, Real]], tuple[np.ndarray, tuple[str, ...]
         parts.append(share)
         R = R + share
     best: tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
-    for t in [balance_scale(G0), *(np.asarray(x, dtype=float) for x in scales)]:
-        S = (1.0 / t)[:, None] * t[None, :]  # T^-1 G T, entrywise (powers of two: exact)
+    n = shape[1]
+    if shape[0] % n:
+        raise ValueError(f"fn must give a square matrix or a stack of square ones, not shape {shape}")
+    for t in [balance_scale(G0[-n:]), *(np.asarray(x, dtype=float) for x in scales)]:
+        S = np.tile((1.0 / t)[:, None] * t[None, :], (shape[0] // n, 1))  # T^-1 G T, entrywise (powers of two: exact)
         G0s = G0 * S
         slopes_s = slopes * S[None]
         # rounding of the vertex sums G0 + sum v_i G_i done in floats by the LMI code

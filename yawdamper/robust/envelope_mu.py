@@ -21,6 +21,17 @@ linear fractional representation and its stability is decided by the mixed-mu up
    ``E_i = G_i - L_i R_i`` is bounded entrywise with the rounding of its own computation
    (``|fl(E_i)| (1 + 2u) + 2 (r_i + 2) u (|L_i| |R_i| + |G_i|)``, Higham 2002 sec. 3.5) and,
    since ``|z_i| <= 1``, added to ``R``.  ``z_i`` becomes a real scalar repeated ``r_i`` times.
+1b. **The pencil pair** (:data:`DESCRIPTOR`, the element-coordinate pieces of a design's family).
+   There the pencil ``(E, A)`` is affine in the element quantities, but its state matrix
+   ``E^-1 A`` is not: the mean value form of ``E^-1 A`` puts the elimination of ``E`` into ``R``
+   (norm 0.71 on a sloshing cell of fill 0.5..1 at ``k = 1``).  Such a piece is enclosed as the
+   pair ``[Et; At]`` instead (:class:`~.family.DescriptorFn`: the unit rows eliminated, the rest
+   premultiplied by the centre's float ``E_dd^-1``), whose remainder is the dihedral's curvature
+   alone (0.0014 on that cell), and :func:`descriptor_lft` builds the LFT of ``Et xdot = At x``
+   without the division (the feedback carries it; exact binary data, well posed where every
+   ``Et`` of the set is invertible).  There the mu bound at the slosh frequency fell from 1.4 to
+   0.88.  The low band then takes its tests C and D on the family itself (the determinant cover:
+   the pencil's LFT set holds the family, not the state enclosure's set).
 2. **The remainder block.** Any ``Delta`` with ``|Delta| <= R`` is ``diag(a) Theta diag(b)`` with
    ``a_i = sqrt(row sum_i R)``, ``b_j = sqrt(column sum_j R)`` restricted to the rows and columns
    where ``R`` is not zero, and ``|Theta| <= W``, ``W_ij = R_ij / (a_i b_j)``.  By the Schur test
@@ -101,11 +112,11 @@ from .bnb import (
 )
 from .box import ParameterBox
 from .enclosure import MatrixEnclosure, enclose, norm2_bound
-from .family import CellPiece, ClosedLoopFamily, CustomFamily, Structure
+from .family import CellPiece, ClosedLoopFamily, CustomFamily, DescriptorFn, Structure, _StructureFn
 from .kyp import hurwitz_certificate
 from .lmi import decay_certificate
 from .lowband import ZeroFrequency, prove_low_band
-from .realmu import LFTData, dg_scaling, eigenvalue_balls, frequency_response, phi, prove_mu_below
+from .realmu import SWEEP_FTOL, LFTData, dg_scaling, eigenvalue_balls, frequency_response, phi, prove_mu_below
 
 #: Whether every frequency interval must carry a re-checked GKYP certificate (:mod:`.kyp`).  Off:
 #: on the 747 cells the certify mode proves no cell (its GKYP LMIs fail near w = 0, as on the
@@ -114,6 +125,9 @@ CERTIFY = False
 #: The default of :func:`prove_envelope`'s ``sequential``: the cells enclosed by the sequential mean
 #: value form (:func:`~.enclosure.enclose`).
 SEQUENTIAL = True
+#: Element-coordinate pieces enclosed as the pencil pair and put to :func:`descriptor_lft` (off:
+#: the state matrix and :func:`cell_lft`, the benchmark's baseline).
+DESCRIPTOR = True
 
 __all__ = ["CERTIFY", "SEQUENTIAL", "CellLFT", "cell_lft", "dc_columns", "EnvelopeCell", "EnvelopeProof",
            "prove_envelope", "Test", "crossed", "rightmost"]
@@ -140,12 +154,16 @@ class CellLFT:
         Norm bound of the weighted remainder ``Theta`` (Schur test).
     ranks : dict
         Channels per coordinate.
+    outputs : ndarray or None
+        :func:`descriptor_lft`: the full block's outputs as rows over ``[x; xdot]`` (its inputs
+        are ``lft.B``'s columns of the block); None for :func:`cell_lft` (rows over ``x``: ``lft.C``'s).
     """
 
     lft: LFTData
     remainder: np.ndarray
     rho: float
     ranks: dict[str, int]
+    outputs: np.ndarray | None = None
 
     def member(self, z: Sequence[float], theta: np.ndarray | None = None) -> np.ndarray:
         """``G0 + sum z_i G_i + Delta`` of the LFT at real values ``z`` (per real block) and a full-block value."""
@@ -155,7 +173,7 @@ class CellLFT:
         if theta is not None and lft.full:
             fb = list(lft.full[0])
             Dl[np.ix_(fb, fb)] = theta
-        out = lft.A + lft.B @ Dl @ lft.C
+        out = lft.A + lft.B @ Dl @ np.linalg.solve(np.eye(lft.q) - lft.D @ Dl, lft.C)
         return out.real if theta is None or np.isrealobj(theta) else out
 
 
@@ -268,6 +286,141 @@ def cell_lft(enc: MatrixEnclosure, drop_columns: Sequence[tuple[int, int]] = ())
     return CellLFT(lft, R, rho, ranks)
 
 
+#: :func:`descriptor_lft` moves the pencil's ``E`` remainder to the state side while
+#: ``||Et - I||_inf`` stays below this (the bound ``1 / (1 - f)`` of ``||Et^-1||_inf``).
+MOVE_RE_BELOW = 0.9
+#: ... for the columns whose moved bound is at most this fraction of the largest remainder entry.
+MOVE_RE_FRACTION = 1e-6
+
+
+def descriptor_lft(enc: MatrixEnclosure) -> CellLFT:
+    """The LFT of an enclosed pencil pair ``[Et; At]`` (:class:`~.family.DescriptorFn`), without ``Et^-1``.
+
+    With ``Et(z) in Et0 + sum z_i Et_i + D_E`` and ``At(z) in At0 + sum z_i At_i + D_A``
+    (``|D_E| <= R_E``, ``|D_A| <= R_A``: the enclosure's two halves), ``Et xdot = At x`` is
+    exactly
+
+        ``xdot = At0 x + sum z_i (At_i x - Et_i xdot) + (D_A x - D_E' xdot)``,
+
+    ``D_E' = D_E - (I - Et0)`` (``|I - Et0|``, rounding-level since ``Et0`` is near the
+    identity, added to ``R_E``).  Each ``z_i`` is a real scalar repeated over two kinds of
+    channels: ``At_i = L_i R_i`` by :func:`_factor` (residual to ``R_A``) with outputs ``R_i x``,
+    and the columns ``J_i`` where ``Et_i`` is not zero, with outputs ``xdot_j = At0[j] x + B[j] u``
+    and inputs ``-Et_i[:, J_i]``.  The remainder ``[D_A, -D_E']`` acting on ``[x; xdot]`` is one
+    complex full block as in :func:`cell_lft` (the Schur test with weights ``a``, ``b``), its
+    column weights powers of two.  Every entry of ``C`` and ``D`` is then a copy of an entry of
+    ``A = At0`` and ``B`` times a power of two: the LFT's data are exact binary numbers, and the
+    LFT is well posed exactly where every ``Et`` of the set is invertible (the D-G test at
+    ``w = inf``).  The state matrices ``Et^-1 At`` of the cell are members of it: the nonlinear
+    elimination of ``Et`` that :func:`cell_lft`'s enclosure must bound by its remainder is carried
+    by the LFT's feedback instead.
+    """
+    n = enc.n
+    if enc.G0.shape != (2 * n, n):
+        raise ValueError("descriptor_lft needs the enclosure of a stacked pencil pair [Et; At]")
+    E0, A0 = np.array(enc.G0[:n], dtype=float), np.array(enc.G0[n:], dtype=float)
+    RE = np.array(enc.remainder[:n], dtype=float)
+    RA = np.array(enc.remainder[n:], dtype=float)
+    dev = np.abs(np.eye(n) - E0)
+    RE = RE + dev * (1.0 + 4 * _U) + 2 * _U * dev
+    in_cols: list[np.ndarray] = []
+    x_rows: list[tuple[int, np.ndarray]] = []       # (block, C row) of the outputs R_i x
+    xd_rows: list[tuple[int, int, float]] = []      # (block, state j, power-of-two weight) of outputs xdot_j
+    blocks: list[list[int]] = []
+    names: list[str] = []
+    ranks: dict[str, int] = {}
+    q = 0
+    for i in enc.varying:
+        Ai = np.array(enc.slopes[i][n:], dtype=float)
+        Ei = np.array(enc.slopes[i][:n], dtype=float)
+        L, Rf, res = _factor(Ai)
+        RA = RA + res
+        J = [int(j) for j in np.nonzero(np.any(Ei != 0.0, axis=0))[0]]
+        r = L.shape[1] + len(J)
+        if r == 0:
+            continue
+        chans = list(range(q, q + r))
+        for k in range(L.shape[1]):
+            in_cols.append(L[:, k])
+            x_rows.append((q + k, Rf[k]))
+        for k, j in enumerate(J):
+            in_cols.append(-Ei[:, j])
+            xd_rows.append((q + L.shape[1] + k, j, 1.0))
+        blocks.append(chans)
+        names.append(enc.coordinates[i].name)
+        ranks[enc.coordinates[i].name] = r
+        q += r
+    # columns of RE of negligible effect moved to the x side: with F = Et - I, |F| <= sum |Et_i|
+    # + RE and f = ||F||_inf < 1, ||Et^-1||_inf <= c = 1 / (1 - f) bounds every entry of Et^-1,
+    # so every member G = Et^-1 At has |G_jk| <= c colsum_k(Abar) (Abar >= |At|), and column j's
+    # D_E'[:, j] xdot_j = D_E'[:, j] G[j] x with |D_E'[:, j] G[j]| <= c RE[:, j] colsum(Abar)'.
+    # The rounding-level columns (the centre's deviation from the identity) go there, so that
+    # the full block keeps few velocity columns.
+    slope_E = sum((np.abs(np.asarray(enc.slopes[i][:n], dtype=float)) for i in enc.varying), np.zeros((n, n)))
+    f = float(np.max(np.sum(slope_E + RE, axis=1))) * (1.0 + 4 * n * _U) if np.any(RE) else 0.0
+    if 0.0 < f < MOVE_RE_BELOW:
+        c = 1.0 / (1.0 - f) * (1.0 + 4 * _U)
+        Abar = (np.abs(A0) + sum((np.abs(np.asarray(enc.slopes[i][n:], dtype=float)) for i in enc.varying),
+                                 np.zeros((n, n))) + RA) * (1.0 + 4 * (len(enc.varying) + 2) * _U)
+        cs_A = Abar.sum(axis=0) * (1.0 + 2 * n * _U)
+        top = max(float(RA.max(initial=0.0)), float(RE.max(initial=0.0)))
+        cols = [j for j in range(n) if np.any(RE[:, j])
+                and c * float(RE[:, j].max()) * float(cs_A.max()) <= MOVE_RE_FRACTION * top]
+        if cols and np.all(np.isfinite(cs_A)):
+            move = c * np.outer(RE[:, cols].sum(axis=1), cs_A) * (1.0 + 4 * (n + 2) * _U)
+            RA = (RA + move) * (1.0 + 2 * _U)
+            RE[:, cols] = 0.0
+    full: tuple[tuple[int, ...], ...] = ()
+    R = np.hstack([RA, RE])  # acting on [x; xdot]
+    outputs = np.zeros((0, 2 * n))
+    rho = 0.0
+    rs, cs = R.sum(axis=1), R.sum(axis=0)
+    Irow = np.nonzero(rs > 0)[0]
+    Jcol = np.nonzero(cs > 0)[0]
+    if Irow.size and Jcol.size:
+        if not np.all(np.isfinite(R)):
+            raise ValueError("the enclosure's remainder is not finite")
+        a = np.sqrt(rs[Irow])
+        b = np.sqrt(cs[Jcol])
+        a = np.maximum(a, _WEIGHT_FLOOR * float(a.max()))
+        b = np.exp2(np.ceil(np.log2(np.maximum(b, _WEIGHT_FLOOR * float(b.max())))))  # powers of two
+        W = R[np.ix_(Irow, Jcol)] / (a[:, None] * b[None, :])
+        alpha = float(np.max((W @ b) / a))
+        beta = float(np.max((W.T @ a) / b))
+        schur = math.sqrt(alpha * beta) * (1.0 + 1e-12 * W.size)
+        rho = min(schur, norm2_bound(W))
+        m = max(Irow.size, Jcol.size)
+        fb = list(range(q, q + m))
+        for k in range(m):
+            col = np.zeros(n)
+            if k < Irow.size:
+                col[Irow[k]] = a[k] * rho * (1.0 + 4 * _U)  # rounded up: the set only grows
+            in_cols.append(col)
+        for k in range(m):
+            if k >= Jcol.size:
+                x_rows.append((q + k, np.zeros(n)))
+            elif Jcol[k] < n:
+                row = np.zeros(n)
+                row[Jcol[k]] = b[k]
+                x_rows.append((q + k, row))
+            else:
+                xd_rows.append((q + k, int(Jcol[k]) - n, float(b[k])))
+        outputs = np.zeros((m, 2 * n))
+        outputs[np.arange(Jcol.size), Jcol] = b
+        full = (tuple(fb),)
+        q += m
+    B = np.column_stack(in_cols) if in_cols else np.zeros((n, 0))
+    C = np.zeros((q, n))
+    D = np.zeros((q, q))
+    for c, row in x_rows:
+        C[c] = row
+    for c, j, w in xd_rows:  # xdot_j = A0[j] x + B[j] u, times a power of two: exact
+        C[c] = w * A0[j]
+        D[c] = w * B[j]
+    lft = LFTData(A0, B, C, D, tuple(tuple(b) for b in blocks), tuple(names), full)
+    return CellLFT(lft, R, rho, ranks, outputs)
+
+
 # ---------------------------------------------------------------------------------- branch and bound
 Status = Literal["certified", "violated", "inconclusive"]
 #: What :func:`prove_envelope` proves: stability, or ``det(-A) > 0`` (:mod:`.aperiodic`).
@@ -369,7 +522,14 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
     solves = 0
     found: Hints = {}
     for piece in pieces:
-        enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
+        pencil = DESCRIPTOR and piece.note == "element" and isinstance(piece.fn, _StructureFn)
+        if pencil:  # the pencil pair, without the elimination of E (descriptor_lft)
+            assert isinstance(piece.fn, _StructureFn)
+            centre = {**{k: float(v) for k, v in piece.fixed.items()}, **{c.name: c.centre for c in piece.coords}}
+            enc = enclose(DescriptorFn(piece.fn, centre), piece.coords, piece.fixed, scales=piece.scales,
+                          sequential=sequential)
+        else:
+            enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
         if not math.isfinite(enc.eps):
             return _Outcome(False, "the enclosure is unbounded", solves, enc, piece, hints=found)
         if piece.blocks is not None:  # the congruent fill-scaled form near an empty tank (docstring)
@@ -386,7 +546,7 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
                                 solves, enc, piece, hints=found)
             continue
         try:
-            cl = cell_lft(enc)
+            cl = descriptor_lft(enc) if pencil else cell_lft(enc)
             # the nominal of the cell's LFT (its state matrix as stored) proved Hurwitz: a re-checked
             # Lyapunov matrix or the exact Routh test (kyp.hurwitz_certificate), no tolerance
             if not hurwitz_certificate(np.asarray(cl.lft.A, dtype=float)):
@@ -399,25 +559,38 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             solves += sw.solves
             if low_band and not sw.proved and sw.failed_at == 0.0:
                 # the slow real root (the spiral) near s = 0: the low-band proof (.lowband)
-                dc = dc_columns(enc)
-                zcl = cell_lft(enc, dc) if dc else cl
-                zero = zcl.lft.balanced() if dc else None
-                # test D by the determinant test first (.aperiodic): on the enclosure's own set
-                # (G0 + sum z_i G_i + Delta, |Delta| <= R; the dc-masked one has the same
-                # determinants), a convex subset of the LFT's real members that holds the cell, so
-                # the low band's segment argument runs inside it
-                det = _det_positive(zcl)
                 cover = (_CoverTask(family, box, root or box, piece.structure, deadline, sequential)
                          if isinstance(family, ClosedLoopFamily) else None)
-                lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det.proved,
-                                    zero_cover=cover)
+                if pencil:
+                    # the pencil's LFT set holds the family, not the state enclosure's set: D and C
+                    # on the family itself (C'' and D'' of .lowband, the determinant cover)
+                    zero, det, zcl = None, None, None
+                    lb = prove_low_band(bal, deadline=deadline, certify=certify, zero_cover=cover)
+                else:
+                    dc = dc_columns(enc)
+                    zcl = cell_lft(enc, dc) if dc else cl
+                    zero = zcl.lft.balanced() if dc else None
+                    # test D by the determinant test first (.aperiodic): on the enclosure's own set
+                    # (G0 + sum z_i G_i + Delta, |Delta| <= R; the dc-masked one has the same
+                    # determinants), a convex subset of the LFT's real members that holds the cell, so
+                    # the low band's segment argument runs inside it
+                    det = _det_positive(zcl)
+                    lb = prove_low_band(bal, deadline=deadline, certify=certify, zero=zero, zero_proved=det.proved,
+                                        zero_cover=cover)
                 if lb is not None:
                     solves += lb.solves
                     if lb.proved:
                         continue
                     at = (bal, lb.frequency) if lb.frequency is not None and math.isfinite(lb.frequency) else None
+                    if lb.failed == "D" and det is None:  # the split rule of the determinant test
+                        senc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales,
+                                       sequential=sequential)
+                        zcl = cell_lft(senc, dc_columns(senc))
+                        det = _det_positive(zcl)
+                        enc = senc
                     return _Outcome(False, f"w = 0: {sw.reason}; low band: {lb.reason}", solves, enc, piece,
-                                    (det, zcl) if lb.failed == "D" else None, where=at)
+                                    (det, zcl) if lb.failed == "D" and det is not None and zcl is not None else None,
+                                    where=at)
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
             return _Outcome(False, f"numerical failure: {exc}", solves, enc, piece)
         if not sw.proved:
@@ -633,8 +806,6 @@ def _aperiodic_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosur
     return ax
 
 
-#: Blocks whose D-G test :func:`_mu_split` re-solves (the best by a first ranking).
-SPLIT_CANDIDATES = 3
 #: The dihedral width (relative to the root) below which :func:`_empty_tank_split` leaves the axis choice to
 #: the enclosure.
 EMPTY_TANK_DIHEDRAL = 0.3
@@ -691,50 +862,39 @@ def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
               w: float) -> int:
     """Axis to split where a frequency sweep failed: the coordinate whose range matters most there.
 
-    At the failing frequency, each real block's channels and the remainder block's are scaled by
-    1/2 in turn (the coordinate's range halved, in the upper LFT) and the D-G test's largest
-    eigenvalue recomputed (re-solved for the :data:`SPLIT_CANDIDATES` blocks that lower it most
-    with the frequency's scalings kept); the block that lowers it most names the axis (the remainder block:
-    the coordinate of largest remainder share).  Roos & Biannic's SMAC splits by such a
+    At the failing frequency the D-G scalings are computed once; then each real block's channels
+    and the remainder block's are scaled by 1/2 in turn (the coordinate's range halved, in the
+    upper LFT) and the D-G test's largest eigenvalue recomputed with those scalings, in their own
+    metric (``D^-1/2 Phi D^-1/2``); the block that lowers it most names the axis (the remainder
+    block: the coordinate of largest remainder share).  Roos & Biannic's SMAC splits by such a
     sensitivity; a heuristic only (which axis is split never affects soundness).  Falls back to
     :func:`~.bnb.split_axis`.  No axis may shrink below 1/64 of the widest (relative to the root).
+    Also where the low band's A or B failed (at that frequency; ``r`` for the arc).
 
-    Measured on the scheduled design (the whole envelope, 60-100 s, one process): at k = 1, where
-    the cells fail near the slosh mode (0.30 rad/s), 3.4 % of the volume certified against 0.5 %
-    with the enclosure-share rule; at k = 3/8 (the cells fail in the low band) 10.9 % against
-    11.1 %, the same.  Also where the low band's A or B failed (at that frequency; ``r`` for the arc).
+    Measured on the scheduled design at ``k = 1`` (the whole envelope, two workers, with
+    :func:`descriptor_lft` and :data:`~.realmu.SWEEP_FTOL`): 97.1 % of the volume certified in
+    138 s, against 36.9 % in 300 s when the D-G test was re-solved for the three best blocks and
+    their raw largest eigenvalues compared (the rule before 2026-12-25: two solves' eigenvalues
+    differ by the scale and conditioning of their ``D`` and are not comparable), and 84.8 % in 300 s
+    with the re-solved eigenvalues in their own metrics.
     """
     M = frequency_response(lft, w)
-    base = dg_scaling(M, lft.blocks, 1.0, full=lft.full)
+    base = dg_scaling(M, lft.blocks, 1.0, full=lft.full, ftol=SWEEP_FTOL)  # as the sweep's
     if base is None or not math.isfinite(w):
         return split_axis(cell, root, enc, piece)
-    Dm, Gm, lam0 = base
+    Dm, Gm, _ = base
     d = np.sqrt(np.maximum(np.real(np.diag(Dm)), 1e-300))
 
     def kept(Mx: np.ndarray) -> float:  # the D-G test's largest eigenvalue with this frequency's scalings
         return float(np.linalg.eigvalsh(phi(Mx, Dm, Gm, 1.0) / d[:, None] / d[None, :])[-1])
 
     top = kept(M)
-    groups = [(n, b) for n, b in zip(lft.names, lft.blocks, strict=True)] + [("", fb) for fb in lft.full]
-
-    def halved(chans: tuple[int, ...]) -> np.ndarray:
+    gains: dict[str, float] = {}
+    for name, chans in [*zip(lft.names, lft.blocks, strict=True), *(("", fb) for fb in lft.full)]:
         s = np.ones(lft.q)
         s[list(chans)] = 0.5
-        return s[:, None] * M
-
-    # a first ranking with the frequency's scalings kept (one eigenvalue per block), then the D-G
-    # test re-solved for the best SPLIT_CANDIDATES only (re-solving every block cost about 1 s per
-    # split, a fifth of the proof's time at k = 1)
-    proxy = [top - kept(halved(ch)) for _, ch in groups]
-    gains: dict[str, float] = {}
-    for j in sorted(range(len(groups)), key=lambda j: -proxy[j])[:SPLIT_CANDIDATES]:
-        name, chans = groups[j]
-        sc = dg_scaling(halved(chans), lft.blocks, 1.0, full=lft.full)
-        if sc is None:
-            continue
-        if not name:  # the remainder: its largest share
-            name = _largest_share(enc)
-        gains[name] = max(gains.get(name, -math.inf), lam0 - sc[2])
+        key = name or _largest_share(enc)  # the remainder: its largest share
+        gains[key] = max(gains.get(key, -math.inf), top - kept(s[:, None] * M))
     widths = cell.relative_widths(root)
     for name in sorted(gains, key=lambda n: -gains[n]):
         ax = _weighted_axis(piece, name, widths)

@@ -802,19 +802,72 @@ class _StructureFn:
         self.family, self.structure, self.small_fill = family, structure, small_fill
         self.gain, self.washout, self.servo_damping = gain, washout, servo_damping
 
-    def __call__(self, values: Mapping[str, Real]) -> tuple[np.ndarray, tuple[str, ...]]:
-        fam = self.family
+    def _arguments(self, values: Mapping[str, Real]) -> tuple[dict[str, Real], Real, Real]:
         vals = dict(values)
         g = vals.pop("gain", self.gain)
         w = vals.pop("washout", self.washout)
         gf = vals.pop("gain_factor", None)
         if gf is not None:
             g = g * gf
-        vals.setdefault("sqrt_fill", math.sqrt(fam.nominal("fill")))
-        vals.setdefault("dihedral", fam.nominal("dihedral"))
-        A, states, _ = fam.state_space(vals, self.structure, gain=g, washout=w, servo_damping=self.servo_damping,
-                                       small_fill=self.small_fill)
+        vals.setdefault("sqrt_fill", math.sqrt(self.family.nominal("fill")))
+        vals.setdefault("dihedral", self.family.nominal("dihedral"))
+        return vals, g, w
+
+    def __call__(self, values: Mapping[str, Real]) -> tuple[np.ndarray, tuple[str, ...]]:
+        vals, g, w = self._arguments(values)
+        A, states, _ = self.family.state_space(vals, self.structure, gain=g, washout=w,
+                                               servo_damping=self.servo_damping, small_fill=self.small_fill)
         return A, states
+
+    def pencil(self, values: Mapping[str, Real]) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+        """The closed-loop ``(E, A)`` of :meth:`ClosedLoopFamily.pencil` at ``values``."""
+        vals, g, w = self._arguments(values)
+        E, A, states, _ = self.family.pencil(vals, self.structure, gain=g, washout=w,
+                                             servo_damping=self.servo_damping, small_fill=self.small_fill)
+        return E, A, states
+
+
+class DescriptorFn:
+    """``values -> ([X E; X A] with the unit rows eliminated, states)``: a pencil premultiplied by a fixed matrix.
+
+    With the unit rows of ``E`` (kinematics, servo, washout: ``xdot_u = A_u x``) and the dynamic
+    rows ``E_du xdot_u + E_dd xdot_d = A_d x``, the closed loop is ``Et xdot = At x`` with
+    ``Et = [I 0; 0 X E_dd]`` and ``At = [A_u; X (A_d - E_du A_u)]`` for any invertible ``X``
+    (here the float inverse of ``E_dd`` at the cell's centre, so ``Et`` is near the identity).
+    The state matrix is ``Et^-1 At`` as :meth:`ClosedLoopFamily.state_space` eliminates it, but
+    ``Et`` and ``At`` are enclosed apart, without the division: in the element coordinates both
+    are affine in ``m``, ``omega^2`` and ``2 zeta omega``, so the mean value form of the pair has
+    no remainder from them (:func:`~.envelope_mu.descriptor_lft` builds the LFT of the pair).
+    Returns the ``2n x n`` stack ``[Et; At]`` (picklable).
+    """
+
+    def __init__(self, fn: _StructureFn, centre: Mapping[str, float]) -> None:
+        self.fn = fn
+        E, _A, _ = fn.pencil(centre)
+        E = np.asarray(E, dtype=float)
+        n = E.shape[0]
+        self.unit = [i for i in range(n) if E[i, i] == 1.0 and not np.any(np.delete(E[i], i))]
+        self.dyn = [i for i in range(n) if i not in self.unit]
+        self.X = np.linalg.inv(E[np.ix_(self.dyn, self.dyn)]) if self.dyn else np.zeros((0, 0))
+
+    def __call__(self, values: Mapping[str, Real]) -> tuple[np.ndarray, tuple[str, ...]]:
+        E, A, states = self.fn.pencil(values)
+        n = E.shape[0]
+        unit, dyn = self.unit, self.dyn
+        for i in unit:
+            if not (_is_one(E[i, i]) and all(_is_zero(E[i, j]) for j in range(n) if j != i)):
+                raise RuntimeError("a unit row of the pencil's centre is not one over the cell")
+        Et = np.zeros((n, n), dtype=object)
+        At = np.array(A, dtype=object)
+        for i in unit:
+            Et[i, i] = 1.0
+        if dyn:
+            rhs = np.array(A, dtype=object)[dyn]
+            if unit and any(not _is_zero(E[i, j]) for i in dyn for j in unit):
+                rhs = rhs - np.array(E, dtype=object)[np.ix_(dyn, unit)] @ np.array(A, dtype=object)[unit]
+            Et[np.ix_(dyn, dyn)] = self.X @ np.array(E, dtype=object)[np.ix_(dyn, dyn)]
+            At[dyn] = self.X @ rhs
+        return np.vstack([Et, At]), states
 
 
 @dataclass(frozen=True)

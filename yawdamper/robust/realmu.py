@@ -69,6 +69,14 @@ _EIG_IMAG_TOL = 1e-6
 _R_COND_MAX = 1e8
 #: Unit roundoff of double precision.
 _U = float(np.finfo(float).eps) / 2
+#: The stopping tolerance of the sweep's local D-G minimizations (:class:`~.dgsolve.DiagonalDG`,
+#: L-BFGS-B's relative decrease per iteration; SciPy's default is 2.2e-9).  A sweep wants each
+#: scaling for the frequency interval it proves, not for the last digits of its eigenvalue at
+#: one frequency: on the scheduled design at ``k = 1`` (the whole envelope, 120 s, one process,
+#: with :func:`~.envelope_mu.descriptor_lft`) 1e-2 certified 40 % of the box against 18.5 % at the
+#: default, 37 % at 3e-3 and 28 % at 5e-2.  Only the sweep's intervals use it; the split rules
+#: and the zero-frequency tests keep the default.
+SWEEP_FTOL = 1e-2
 
 
 @dataclass(frozen=True)
@@ -250,8 +258,12 @@ class _Problem:
                  Gr << self.g * np.eye(m), Gr >> -self.g * np.eye(m), self.s >= D_MIN]
         self.prob2 = cp.Problem(cp.Minimize(self.g - 10.0 * self.s), cons2)
 
-    def solve(self, M: np.ndarray, beta: float) -> tuple[np.ndarray, np.ndarray, float] | None:
-        """The second stage's scalings, or the first stage's when the second is not better re-checked."""
+    def solve(self, M: np.ndarray, beta: float, ftol: float | None = None
+              ) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """The second stage's scalings, or the first stage's when the second is not better re-checked.
+
+        ``ftol`` is ignored: the interior-point solve runs to its own tolerances.
+        """
         Mh = M.conj().T
         self.gmax.value = G_MAX * max(1.0, float(np.linalg.norm(M, 2)))
         cols = []
@@ -334,8 +346,12 @@ def _osborne(M: np.ndarray, iters: int = 30, spread: float = 1e6) -> np.ndarray:
 
 
 def dg_scaling(M: np.ndarray, blocks: tuple[tuple[int, ...], ...], beta: float, balance: bool = True,
-               full: tuple[tuple[int, ...], ...] = ()) -> tuple[np.ndarray, np.ndarray, float] | None:
+               full: tuple[tuple[int, ...], ...] = (), ftol: float | None = None
+               ) -> tuple[np.ndarray, np.ndarray, float] | None:
     """The scalings ``(D, G)`` minimizing ``t`` in ``Phi <= t I`` at one frequency, re-checked.
+
+    ``ftol``: the stopping tolerance of :class:`~.dgsolve.DiagonalDG`'s local minimization
+    (default its own; the SDP ignores it).
 
     ``M`` is first balanced by a diagonal similarity ``S M S^-1`` (it commutes with ``Delta``;
     ``D = S D~ S``, ``G = S G~ S`` and ``Phi = S Phi~ S`` map the solution back, a congruence)
@@ -349,7 +365,8 @@ def dg_scaling(M: np.ndarray, blocks: tuple[tuple[int, ...], ...], beta: float, 
     q = M.shape[0]
     S = tie_full(_osborne(M), full) if balance else np.ones(q)
     Mt = (S[:, None] * M) / S[None, :]
-    res = _problem(blocks, q, full).solve(Mt, beta)
+    prob = _problem(blocks, q, full)
+    res = prob.solve(Mt, beta) if ftol is None else prob.solve(Mt, beta, ftol)
     if res is None:
         return None
     Dt, Gt, _t = res
@@ -689,7 +706,7 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
     sys = LFTData(sys0.A, sys0.B / S[None, :], S[:, None] * sys0.C, S[:, None] * sys0.D / S[None, :],
                   sys0.blocks, sys0.names, sys0.full)
     M = frequency_response(sys, w0)
-    sc = dg_scaling(M, blocks, beta, balance=False, full=sys0.full)
+    sc = dg_scaling(M, blocks, beta, balance=False, full=sys0.full, ftol=SWEEP_FTOL)
     if sc is None:
         return None, "solver failure"
     Dm, Gm, lam = sc
