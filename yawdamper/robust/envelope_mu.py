@@ -215,6 +215,38 @@ def dc_columns(enc: MatrixEnclosure) -> tuple[tuple[int, int], ...]:
     return tuple(out)
 
 
+def _schur_weights(R: np.ndarray, pow2_columns: bool = False
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float] | None:
+    """Rows, columns, weights ``a``, ``b`` and ``rho`` of step 2 for an entrywise remainder bound ``R``.
+
+    Every ``Delta`` with ``|Delta| <= R`` is ``diag(a) Theta diag(b)`` on the rows ``Irow`` and
+    columns ``Jcol`` where ``R`` is not zero, with ``||Theta||_2 <= rho`` (the Schur test, or
+    :func:`~.enclosure.norm2_bound` of ``W = R / (a b')`` where smaller).  Weights floored at 1e-3
+    of the largest (rows of rounding-level remainder would otherwise give the block near-zero
+    channels that break the LMI's conditioning); any positive weights are valid in the Schur test,
+    and with ``a_i^2 >= row sum``, ``b_j^2 >= column sum``, ``alpha, beta <= 1``.
+    ``pow2_columns``: ``b`` rounded up to powers of two.  None if ``R`` is zero.
+    """
+    rs, cs = R.sum(axis=1), R.sum(axis=0)
+    Irow = np.nonzero(rs > 0)[0]
+    Jcol = np.nonzero(cs > 0)[0]
+    if not (Irow.size and Jcol.size):
+        return None
+    if not np.all(np.isfinite(R)):
+        raise ValueError("the enclosure's remainder is not finite")
+    a = np.sqrt(rs[Irow])
+    b = np.sqrt(cs[Jcol])
+    a = np.maximum(a, _WEIGHT_FLOOR * float(a.max()))
+    b = np.maximum(b, _WEIGHT_FLOOR * float(b.max()))
+    if pow2_columns:
+        b = np.exp2(np.ceil(np.log2(b)))
+    W = R[np.ix_(Irow, Jcol)] / (a[:, None] * b[None, :])
+    alpha = float(np.max((W @ b) / a))
+    beta = float(np.max((W.T @ a) / b))
+    schur = math.sqrt(alpha * beta) * (1.0 + 1e-12 * W.size)
+    return Irow, Jcol, a, b, min(schur, norm2_bound(W))
+
+
 def cell_lft(enc: MatrixEnclosure, drop_columns: Sequence[tuple[int, int]] = ()) -> CellLFT:
     """The mixed real / complex-full LFT of an enclosure (see the module docstring, steps 1-2).
 
@@ -252,25 +284,9 @@ def cell_lft(enc: MatrixEnclosure, drop_columns: Sequence[tuple[int, int]] = ())
         q += r
     full: tuple[tuple[int, ...], ...] = ()
     rho = 0.0
-    rs, cs = R.sum(axis=1), R.sum(axis=0)
-    Irow = np.nonzero(rs > 0)[0]
-    Jcol = np.nonzero(cs > 0)[0]
-    if Irow.size and Jcol.size:
-        if not np.all(np.isfinite(R)):
-            raise ValueError("the enclosure's remainder is not finite")
-        # weights floored at 1e-3 of the largest (rows of rounding-level remainder would otherwise
-        # give the block near-zero channels that break the LMI's conditioning); any positive
-        # weights are valid in the Schur test, and with a_i^2 >= row sum, b_j^2 >= column sum,
-        # alpha, beta <= 1
-        a = np.sqrt(rs[Irow])
-        b = np.sqrt(cs[Jcol])
-        a = np.maximum(a, _WEIGHT_FLOOR * float(a.max()))
-        b = np.maximum(b, _WEIGHT_FLOOR * float(b.max()))
-        W = R[np.ix_(Irow, Jcol)] / (a[:, None] * b[None, :])
-        alpha = float(np.max((W @ b) / a))
-        beta = float(np.max((W.T @ a) / b))
-        schur = math.sqrt(alpha * beta) * (1.0 + 1e-12 * W.size)
-        rho = min(schur, norm2_bound(W))
+    sw = _schur_weights(R)
+    if sw is not None:
+        Irow, Jcol, a, b, rho = sw
         m = max(Irow.size, Jcol.size)
         Bf = np.zeros((n, m))
         Cf = np.zeros((m, n))
@@ -374,21 +390,9 @@ def descriptor_lft(enc: MatrixEnclosure) -> CellLFT:
     R = np.hstack([RA, RE])  # acting on [x; xdot]
     outputs = np.zeros((0, 2 * n))
     rho = 0.0
-    rs, cs = R.sum(axis=1), R.sum(axis=0)
-    Irow = np.nonzero(rs > 0)[0]
-    Jcol = np.nonzero(cs > 0)[0]
-    if Irow.size and Jcol.size:
-        if not np.all(np.isfinite(R)):
-            raise ValueError("the enclosure's remainder is not finite")
-        a = np.sqrt(rs[Irow])
-        b = np.sqrt(cs[Jcol])
-        a = np.maximum(a, _WEIGHT_FLOOR * float(a.max()))
-        b = np.exp2(np.ceil(np.log2(np.maximum(b, _WEIGHT_FLOOR * float(b.max())))))  # powers of two
-        W = R[np.ix_(Irow, Jcol)] / (a[:, None] * b[None, :])
-        alpha = float(np.max((W @ b) / a))
-        beta = float(np.max((W.T @ a) / b))
-        schur = math.sqrt(alpha * beta) * (1.0 + 1e-12 * W.size)
-        rho = min(schur, norm2_bound(W))
+    sw = _schur_weights(R, pow2_columns=True)  # the column weights multiply rows of A and B: exact
+    if sw is not None:
+        Irow, Jcol, a, b, rho = sw
         m = max(Irow.size, Jcol.size)
         fb = list(range(q, q + m))
         for k in range(m):
