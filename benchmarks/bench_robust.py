@@ -48,7 +48,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ferreres", action="store_true", help="add the 14-parameter transport aircraft")
     ap.add_argument("--designs", action="store_true", help="add the scheduled design's declared box")
+    ap.add_argument("--k1", action="store_true", help="only the declared box (k = 1): the volume proved in 120 s")
     args = ap.parse_args()
+    if args.k1:
+        declared_box_volume()
+        return
     cases = [f() for f in peers.PEERS]
     if args.ferreres:
         cases.append(peers.ferreres_transport())
@@ -94,12 +98,15 @@ def main() -> None:
                  worst.critical_frequency, t, cpu, "")
             print(f"    {em.summary()}")
         whole_envelope(plant, design)
+        declared_box_volume()
 
 
 def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     """The proof over the whole envelope (robust_margin's) as shipped and against its baselines, and a global search.
 
-    The baselines in the same process are the same proof without the element coordinates
+    The baselines in the same process are the same proof without the pencil-pair LFT
+    (``envelope_mu.DESCRIPTOR`` off), with the sweep's D-G minimizations to SciPy's default
+    tolerance (``realmu.SWEEP_FTOL``), without the element coordinates
     (``family.ELEMENT_COORDINATES`` off: the box's own coordinates with the products), with the plain mean value form
     (``sequential=False``), with :mod:`yawdamper.robust.lowband` switched off as well
     (``low_band=False``: the whole-axis sweep alone), and, the other way, the shipped proof on
@@ -124,20 +131,30 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     ex = executor_from(None, 2)
     assert ex is not None
     list(ex.map(_warm, range(4)))
+    from yawdamper.robust import envelope_mu as envelope_module
     from yawdamper.robust import family as family_module
+    from yawdamper.robust import realmu as realmu_module
 
-    variants = (("shipped", True, True, None), ("factor coordinates", True, True, None),
+    shipped_ftol = realmu_module.SWEEP_FTOL
+    variants = (("shipped", True, True, None), ("state-matrix LFT", True, True, None),
+                ("default L-BFGS-B tolerance", True, True, None), ("factor coordinates", True, True, None),
                 ("plain mean value form", True, False, None),
                 ("plain form, whole-axis only", False, False, None), ("shipped, 2 workers", True, True, ex))
     try:
         for label, low_band, sequential, executor in variants:
             # the baseline without the element coordinates (the box's own, with the products), in this process
             family_module.ELEMENT_COORDINATES = label != "factor coordinates"
+            # the pencil-pair LFT off (the state matrix's enclosure and cell_lft), in this process
+            envelope_module.DESCRIPTOR = label != "state-matrix LFT"
+            # the sweep's minimizations to SciPy's default tolerance (the split rule keeps its own)
+            realmu_module.SWEEP_FTOL = 2.220446049250313e-09 if label == "default L-BFGS-B tolerance" else shipped_ftol
             t0, c0 = time.perf_counter(), time.process_time()
             pm = envelope_margin.envelope_robust_margin(plant, design, names, time_limit=120.0, low_band=low_band,
                                                     sequential=sequential, executor=executor)
             t, cpu = time.perf_counter() - t0, time.process_time() - c0
             family_module.ELEMENT_COORDINATES = True
+            envelope_module.DESCRIPTOR = True
+            realmu_module.SWEEP_FTOL = shipped_ftol
             lows[label] = pm.lower
             for tr in pm.trials:
                 if tr.k == 0.25 and tr.status == "certified":
@@ -180,6 +197,58 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
         at = ", ".join(f"{n} {v:.4g}" for n, v in zip(box.names, r.x, strict=True))
         dt = time.perf_counter() - t0
         print(f"    global search at k = {k:g} (evidence): largest Re {-r.fun:+.3g} 1/s in {dt:.0f} s at {at}")
+
+
+def declared_box_volume() -> None:
+    """The declared box itself (``k = 1``) over the whole envelope: the share of its volume proved in 120 s.
+
+    One process, as shipped and against two baselines in the same process: without the
+    pencil-pair LFT (``envelope_mu.DESCRIPTOR`` off) and with the sweep's D-G minimizations to
+    SciPy's default tolerance (``realmu.SWEEP_FTOL``).  The share is the product of each cell's
+    relative widths, summed over the certified cells.
+    """
+    from pathlib import Path
+
+    import yawdamper as yd
+    from yawdamper.design.schema import load_design
+    from yawdamper.robust import envelope_mu as envelope_module
+    from yawdamper.robust import realmu as realmu_module
+    from yawdamper.robust.box import ParameterBox
+    from yawdamper.robust.design_lft import PROOF_PARAMETERS
+    from yawdamper.robust.family import ClosedLoopFamily
+    from yawdamper.robust.margin import declared_ranges, scaled_ranges
+
+    root = Path(__file__).resolve().parents[1]
+    plant = yd.load_plant(root / "plants/b747-100-fc2.toml")
+    design = load_design(root / "designs/scheduled.toml")
+    names = [p.name for p in design.uncertainty if p.name in PROOF_PARAMETERS]
+    env = design.envelope
+    fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
+    scaled, _ = scaled_ranges(declared_ranges(design, names), 1.0)
+    box = ParameterBox.fill_dihedral(env.fill_range, env.dihedral_range).with_parameters(scaled)
+    shipped_ftol = realmu_module.SWEEP_FTOL
+    shares = {}
+    for label in ("shipped", "state-matrix LFT", "default L-BFGS-B tolerance"):
+        envelope_module.DESCRIPTOR = label != "state-matrix LFT"
+        realmu_module.SWEEP_FTOL = 2.220446049250313e-09 if label == "default L-BFGS-B tolerance" else shipped_ftol
+        try:
+            t0 = time.perf_counter()
+            pr = envelope_module.prove_envelope(fam, box, time_limit=120.0)
+            t = time.perf_counter() - t0
+        finally:
+            envelope_module.DESCRIPTOR = True
+            realmu_module.SWEEP_FTOL = shipped_ftol
+        share = 0.0
+        for c in pr.cells:
+            if c.status == "certified":
+                share += float(np.prod([(hi - lo) / (bu - bl) for lo, hi, bl, bu
+                                        in zip(c.lower, c.upper, box.lower, box.upper, strict=True) if bu > bl]))
+        shares[label] = share
+        print(f"    declared box (k = 1), whole envelope, one process ({label}): {100 * share:.1f} % of the volume "
+              f"proved in {t:.0f} s, {len(pr.cells)} cells, {pr.status}")
+    base = shares["state-matrix LFT"]
+    if base > 0:
+        print(f"    ratio of the proved shares, shipped to state-matrix LFT: {shares['shipped'] / base:.2f}")
 
 
 def _warm(i: int) -> int:
