@@ -72,10 +72,12 @@ _U = float(np.finfo(float).eps) / 2
 #: The stopping tolerance of the sweep's local D-G minimizations (:class:`~.dgsolve.DiagonalDG`,
 #: L-BFGS-B's relative decrease per iteration; SciPy's default is 2.2e-9).  A sweep wants each
 #: scaling for the frequency interval it proves, not for the last digits of its eigenvalue at
-#: one frequency: on the scheduled design at ``k = 1`` (the whole envelope, 120 s, one process,
-#: with :func:`~.envelope_mu.descriptor_lft`) 1e-2 certified 40 % of the box against 18.5 % at the
-#: default, 37 % at 3e-3 and 28 % at 5e-2.  Only the sweep's intervals use it; the split rules
-#: and the zero-frequency tests keep the default.
+#: one frequency.  On the scheduled design at ``k = 1`` (the whole envelope, 120 s, one process,
+#: with :func:`~.envelope_mu.descriptor_lft` and the split rule of ``envelope_mu._mu_split``;
+#: ``benchmarks/bench_robust.py --k1``) 47.6 % of the box was proved against 45.8 % at the default
+#: (one run each).  (With the split rule before, which re-solved the D-G test at this tolerance
+#: too, the figures were 40 % against 18.5 %: most of that was the rule's.)  Only the sweep's
+#: intervals use it; the split rule and the zero-frequency tests keep the default.
 SWEEP_FTOL = 1e-2
 
 
