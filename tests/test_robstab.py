@@ -23,7 +23,7 @@ def kharitonov():
 
 
 def test_solver_failure_is_never_a_proof(monkeypatch):
-    monkeypatch.setattr(realmu._Problem, "solve", lambda self, M, beta: None)
+    monkeypatch.setattr(realmu._Problem, "solve", lambda self, M, beta, ftol=None: None)
     m = robstab(kharitonov(), max_boxes=4, time_limit=10)
     assert m.lower == 0.0 and not m.robustly_stable
     assert m.upper == pytest.approx(7 - math.sqrt(41), rel=5e-3)  # the witness side still works
