@@ -544,18 +544,12 @@ class ClosedLoopFamily:
         """
         E, A, states, fuel = self.pencil(values, structure, gain=gain, washout=washout,
                                          servo_damping=servo_damping, small_fill=small_fill)
-        n = E.shape[0]
         if E.dtype != object and np.asarray(A).dtype != object:
             return np.linalg.solve(np.asarray(E, dtype=float), np.asarray(A, dtype=float)), states, fuel
-        unit = [i for i in range(n) if _is_one(E[i, i]) and all(_is_zero(E[i, j]) for j in range(n) if j != i)]
-        dyn = [i for i in range(n) if i not in unit]
+        unit, dyn = unit_rows(E)
         out = np.array(A, dtype=object)
         if dyn:
-            # E_dd xdot_d + E_du xdot_u = A_d x with xdot_u = A_u x (the unit rows)
-            rhs = A[dyn]
-            if any(not _is_zero(E[i, j]) for i in dyn for j in unit):
-                rhs = rhs - E[np.ix_(dyn, unit)] @ A[unit]
-            out[dyn] = solve(E[np.ix_(dyn, dyn)], rhs)
+            out[dyn] = solve(E[np.ix_(dyn, dyn)], dynamic_rhs(E, A, unit, dyn))
         return out, states, fuel
 
     def state_matrix(self, values: Mapping[str, float], structure: Structure | None = None
@@ -845,29 +839,46 @@ class DescriptorFn:
         self.fn = fn
         E, _A, _ = fn.pencil(centre)
         E = np.asarray(E, dtype=float)
-        n = E.shape[0]
-        self.unit = [i for i in range(n) if E[i, i] == 1.0 and not np.any(np.delete(E[i], i))]
-        self.dyn = [i for i in range(n) if i not in self.unit]
+        self.unit, self.dyn = unit_rows(E)
         self.X = np.linalg.inv(E[np.ix_(self.dyn, self.dyn)]) if self.dyn else np.zeros((0, 0))
 
     def __call__(self, values: Mapping[str, Real]) -> tuple[np.ndarray, tuple[str, ...]]:
         E, A, states = self.fn.pencil(values)
+        E, A = np.array(E, dtype=object), np.array(A, dtype=object)
+        unit, dyn = unit_rows(E)
+        if unit != self.unit:
+            raise RuntimeError("the pencil's unit rows over the cell are not those of its centre")
         n = E.shape[0]
-        unit, dyn = self.unit, self.dyn
-        for i in unit:
-            if not (_is_one(E[i, i]) and all(_is_zero(E[i, j]) for j in range(n) if j != i)):
-                raise RuntimeError("a unit row of the pencil's centre is not one over the cell")
         Et = np.zeros((n, n), dtype=object)
-        At = np.array(A, dtype=object)
+        At = A.copy()
         for i in unit:
             Et[i, i] = 1.0
         if dyn:
-            rhs = np.array(A, dtype=object)[dyn]
-            if unit and any(not _is_zero(E[i, j]) for i in dyn for j in unit):
-                rhs = rhs - np.array(E, dtype=object)[np.ix_(dyn, unit)] @ np.array(A, dtype=object)[unit]
-            Et[np.ix_(dyn, dyn)] = self.X @ np.array(E, dtype=object)[np.ix_(dyn, dyn)]
-            At[dyn] = self.X @ rhs
+            Et[np.ix_(dyn, dyn)] = self.X @ E[np.ix_(dyn, dyn)]
+            At[dyn] = self.X @ dynamic_rhs(E, A, unit, dyn)
         return np.vstack([Et, At]), states
+
+
+def unit_rows(E: np.ndarray) -> tuple[list[int], list[int]]:
+    """The rows of a pencil's ``E`` that are unit vectors (kinematics, servo, washout), and the others.
+
+    Floats or intervals: a row counts as unit only where its diagonal is exactly one and the
+    rest exactly zero (over every point of an interval).
+    """
+    n = E.shape[0]
+    unit = [i for i in range(n) if _is_one(E[i, i]) and all(_is_zero(E[i, j]) for j in range(n) if j != i)]
+    return unit, [i for i in range(n) if i not in unit]
+
+
+def dynamic_rhs(E: np.ndarray, A: np.ndarray, unit: Sequence[int], dyn: Sequence[int]) -> np.ndarray:
+    """``A_d - E_du A_u``: the dynamic rows' right-hand side once ``xdot_u = A_u x`` (the unit rows) is substituted.
+
+    ``E_dd xdot_d + E_du xdot_u = A_d x`` becomes ``E_dd xdot_d = (A_d - E_du A_u) x``.
+    """
+    rhs = A[list(dyn)]
+    if any(not _is_zero(E[i, j]) for i in dyn for j in unit):
+        rhs = rhs - E[np.ix_(list(dyn), list(unit))] @ A[list(unit)]
+    return rhs
 
 
 @dataclass(frozen=True)
