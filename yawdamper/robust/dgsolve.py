@@ -289,11 +289,12 @@ class DiagonalDG(ScaledNormD):
         np.add.at(gx, self.inv, dx)
         return float(lam[-1]), np.concatenate([gx, dg[self.real]])
 
-    def solve(self, M: np.ndarray, beta: float, ftol: float = FTOL) -> tuple[np.ndarray, np.ndarray, float] | None:
+    def solve(self, M: np.ndarray, beta: float, ftol: float | None = None
+              ) -> tuple[np.ndarray, np.ndarray, float] | None:
         """``(D, G, t)``: ``t = (f - beta^2) / max(1, ||M||)^2`` at the scalings found.
 
-        ``ftol``: L-BFGS-B's relative decrease per iteration below which it stops
-        (:data:`~.realmu.SWEEP_FTOL` for the frequency sweep).
+        ``ftol``: L-BFGS-B's relative decrease per iteration below which it stops (default
+        :data:`FTOL`; :data:`~.realmu.SWEEP_FTOL` for the frequency sweep).
         """
         from scipy.optimize import minimize
 
@@ -312,7 +313,7 @@ class DiagonalDG(ScaledNormD):
         try:
             res = minimize(f, p0, jac=True, method="L-BFGS-B",
                            bounds=[(-30.0, 30.0)] * self.ng + [(-1e3, 1e3)] * nr,
-                           options={"maxiter": 200, "ftol": ftol})
+                           options={"maxiter": 200, "ftol": FTOL if ftol is None else ftol})
             p = np.asarray(res.x) if res.fun <= f(p0)[0] else p0
         except (ValueError, np.linalg.LinAlgError):
             p = p0

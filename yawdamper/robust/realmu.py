@@ -367,8 +367,7 @@ def dg_scaling(M: np.ndarray, blocks: tuple[tuple[int, ...], ...], beta: float, 
     q = M.shape[0]
     S = tie_full(_osborne(M), full) if balance else np.ones(q)
     Mt = (S[:, None] * M) / S[None, :]
-    prob = _problem(blocks, q, full)
-    res = prob.solve(Mt, beta) if ftol is None else prob.solve(Mt, beta, ftol)
+    res = _problem(blocks, q, full).solve(Mt, beta, ftol)
     if res is None:
         return None
     Dt, Gt, _t = res
