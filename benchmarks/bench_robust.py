@@ -51,7 +51,7 @@ def main() -> None:
     ap.add_argument("--k1", action="store_true", help="only the declared box (k = 1): the volume proved in 120 s")
     args = ap.parse_args()
     if args.k1:
-        declared_box_volume()
+        declared_box_volume(*_scheduled())
         return
     cases = [f() for f in peers.PEERS]
     if args.ferreres:
@@ -79,15 +79,9 @@ def main() -> None:
     print("pub. 0: the source prints lower = upper (the old robuststab, bounds on a frequency grid).")
     print("Dynamic (ultidyn) examples have no grid baseline: a grid of real values cannot sample an LTI Delta.")
     if args.designs:
-        from pathlib import Path
-
-        import yawdamper as yd
-        from yawdamper.design.schema import load_design
         from yawdamper.robust.design_lft import envelope_margin
 
-        root = Path(__file__).resolve().parents[1]
-        plant = yd.load_plant(root / "plants/b747-100-fc2.toml")
-        design = load_design(root / "designs/scheduled.toml")
+        plant, design = _scheduled()
         for names in (["N_beta'", "N_r'", "L_beta'", "L_p'", "N_dr'", "Y_v"],
                       ["N_beta'", "N_r'", "L_beta'", "L_p'", "N_dr'", "Y_v", "slosh_damping", "gain_factor"]):
             t0, c0 = time.perf_counter(), time.process_time()
@@ -98,7 +92,7 @@ def main() -> None:
                  worst.critical_frequency, t, cpu, "")
             print(f"    {em.summary()}")
         whole_envelope(plant, design)
-        declared_box_volume()
+        declared_box_volume(plant, design)
 
 
 def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
@@ -199,7 +193,18 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
         print(f"    global search at k = {k:g} (evidence): largest Re {-r.fun:+.3g} 1/s in {dt:.0f} s at {at}")
 
 
-def declared_box_volume() -> None:
+def _scheduled():  # noqa: ANN202 (Plant, Design)
+    """The shipped plant and scheduled design."""
+    from pathlib import Path
+
+    import yawdamper as yd
+    from yawdamper.design.schema import load_design
+
+    root = Path(__file__).resolve().parents[1]
+    return yd.load_plant(root / "plants/b747-100-fc2.toml"), load_design(root / "designs/scheduled.toml")
+
+
+def declared_box_volume(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     """The declared box itself (``k = 1``) over the whole envelope: the share of its volume proved in 120 s.
 
     One process, as shipped and against two baselines in the same process: without the
@@ -207,10 +212,6 @@ def declared_box_volume() -> None:
     SciPy's default tolerance (``realmu.SWEEP_FTOL``).  The share is the product of each cell's
     relative widths, summed over the certified cells.
     """
-    from pathlib import Path
-
-    import yawdamper as yd
-    from yawdamper.design.schema import load_design
     from yawdamper.robust import envelope_mu as envelope_module
     from yawdamper.robust import realmu as realmu_module
     from yawdamper.robust.box import ParameterBox
@@ -218,9 +219,6 @@ def declared_box_volume() -> None:
     from yawdamper.robust.family import ClosedLoopFamily
     from yawdamper.robust.margin import declared_ranges, scaled_ranges
 
-    root = Path(__file__).resolve().parents[1]
-    plant = yd.load_plant(root / "plants/b747-100-fc2.toml")
-    design = load_design(root / "designs/scheduled.toml")
     names = [p.name for p in design.uncertainty if p.name in PROOF_PARAMETERS]
     env = design.envelope
     fam = ClosedLoopFamily(plant, design, tanks=tuple(env.tanks), formulation=design.formulation)
@@ -238,11 +236,8 @@ def declared_box_volume() -> None:
         finally:
             envelope_module.DESCRIPTOR = True
             realmu_module.SWEEP_FTOL = shipped_ftol
-        share = 0.0
-        for c in pr.cells:
-            if c.status == "certified":
-                share += float(np.prod([(hi - lo) / (bu - bl) for lo, hi, bl, bu
-                                        in zip(c.lower, c.upper, box.lower, box.upper, strict=True) if bu > bl]))
+        share = sum(ParameterBox(box.names, c.lower, c.upper).volume_fraction(box)
+                    for c in pr.cells if c.status == "certified")
         shares[label] = share
         print(f"    declared box (k = 1), whole envelope, one process ({label}): {100 * share:.1f} % of the volume "
               f"proved in {t:.0f} s, {len(pr.cells)} cells, {pr.status}")
