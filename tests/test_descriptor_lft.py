@@ -17,8 +17,8 @@ import pytest
 from yawdamper.design.schema.design_file import load_design
 from yawdamper.io import load_plant
 from yawdamper.robust.box import ParameterBox
+from yawdamper.robust.cell_lft import cell_lft, descriptor_lft
 from yawdamper.robust.enclosure import enclose
-from yawdamper.robust.envelope_mu import cell_lft, descriptor_lft
 from yawdamper.robust.family import ClosedLoopFamily, DescriptorFn
 from yawdamper.robust.margin import declared_ranges, scaled_ranges
 from yawdamper.robust.realmu import mu_upper

@@ -20,9 +20,10 @@ import yawdamper as yd
 from yawdamper.design.schema import load_design
 from yawdamper.robust import realmu
 from yawdamper.robust.box import ParameterBox
+from yawdamper.robust.cell_lft import cell_lft
 from yawdamper.robust.dgsolve import DirectDG, ScaledNormD
 from yawdamper.robust.enclosure import enclose
-from yawdamper.robust.envelope_mu import cell_lft, prove_envelope
+from yawdamper.robust.envelope_mu import prove_envelope
 from yawdamper.robust.family import ClosedLoopFamily, CustomFamily
 from yawdamper.robust.margin import declared_ranges
 

@@ -2,7 +2,7 @@
 
 Oracles: the Cayley realization against the direct frequency response on the circle; the
 zero-frequency test against sampled real members of the LFT set (their determinants); the
-kinematic columns of :func:`~yawdamper.robust.envelope_mu.dc_columns` against the determinants
+kinematic columns of :func:`~yawdamper.robust.cell_lft.dc_columns` against the determinants
 of sampled members; a cell of the shipped scheduled design that the whole-axis sweep cannot
 prove (its spiral near ``s = 0``) proved by the low band, its sampled members all stable; and a
 slow root that crosses zero inside the box, refuted with a witness and never certified.
@@ -19,8 +19,9 @@ import pytest
 from yawdamper.design.schema import load_design
 from yawdamper.io import load_plant
 from yawdamper.robust.box import ParameterBox
+from yawdamper.robust.cell_lft import cell_lft, dc_columns
 from yawdamper.robust.enclosure import enclose
-from yawdamper.robust.envelope_mu import cell_lft, dc_columns, prove_envelope
+from yawdamper.robust.envelope_mu import prove_envelope
 from yawdamper.robust.family import ClosedLoopFamily, CustomFamily
 from yawdamper.robust.lowband import cayley, low_band_radius, prove_low_band, zero_frequency
 from yawdamper.robust.margin import declared_ranges, scaled_ranges

@@ -12,8 +12,8 @@ instability, the business of :mod:`.envelope_mu`'s sweep).  :func:`vertex_nonsin
 "aperiodic"`` runs its branch and bound over the envelope x the declared box.
 
 The test on one cell (its enclosure ``G0 + sum z_i G_i + Delta``, ``|z_i| <= 1``, ``|Delta| <= R``,
-as the LFT of :func:`~.envelope_mu.cell_lft` with the kinematic columns of
-:func:`~.envelope_mu.dc_columns` taken out, which leaves every determinant as it was):
+as the LFT of :func:`~.cell_lft.cell_lft` with the kinematic columns of
+:func:`~.cell_lft.dc_columns` taken out, which leaves every determinant as it was):
 
 1. **Vertices.** A coordinate whose slope has rank one, ``G_i = u_i v_i'`` (the derivative
    factors, the gain scatter; the factorization residual is in ``R``), enters ``det`` affinely:
@@ -101,7 +101,7 @@ def vertex_nonsingular(lft_A: np.ndarray, lft_B: np.ndarray, lft_C: np.ndarray,
     """Steps 1-3 of the module docstring on ``G0 = lft_A``, slopes ``lft_B[:, b] lft_C[b, :]`` per block.
 
     ``remainder`` is the entrywise bound ``R`` (the factorization residuals included, as
-    :func:`~.envelope_mu.cell_lft` returns it); the real blocks ``blocks`` (channels) carry the
+    :func:`~.cell_lft.cell_lft` returns it); the real blocks ``blocks`` (channels) carry the
     coordinates ``names``.
     """
     A = np.asarray(lft_A, dtype=float)

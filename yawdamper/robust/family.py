@@ -831,7 +831,7 @@ class DescriptorFn:
     The state matrix is ``Et^-1 At`` as :meth:`ClosedLoopFamily.state_space` eliminates it, but
     ``Et`` and ``At`` are enclosed apart, without the division: in the element coordinates both
     are affine in ``m``, ``omega^2`` and ``2 zeta omega``, so the mean value form of the pair has
-    no remainder from them (:func:`~.envelope_mu.descriptor_lft` builds the LFT of the pair).
+    no remainder from them (:func:`~.cell_lft.descriptor_lft` builds the LFT of the pair).
     Returns the ``2n x n`` stack ``[Et; At]`` (picklable).
     """
 

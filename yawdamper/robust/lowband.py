@@ -40,7 +40,7 @@ of ``L_R``; ``L`` may then be a superset of the family's image much larger than 
 nonsingular (the determinant cover of :mod:`.envelope_mu` proves D'' on the cell itself).
 
 D is the mu test at ``w = 0`` restricted to real members.  The derivative factors, the gain
-scatter and the slosh damping enter with rank one (:func:`~.envelope_mu.cell_lft`), so
+scatter and the slosh damping enter with rank one (:func:`~.cell_lft.cell_lft`), so
 ``det(-X)`` is affine in each of them separately (a rank-one update: ``det(Y + z u v') = det Y
 (1 + z v' Y^-1 u)``) and, on a box of them, a convex combination of its values at the box's
 vertices (weights ``prod (1 +- z_i) / 2``).  At each vertex the other coordinates and a real
@@ -49,7 +49,7 @@ nominal is Hurwitz (so ``det(-X) > 0`` there), ``det(-X) > 0`` on the whole vert
 connected), hence on all of ``L_R``.
 
 Before D, the columns no determinant depends on are taken out
-(:func:`~.envelope_mu.dc_columns`): a kinematic row ``d e / dt = edot`` is ``c e_j'`` in every
+(:func:`~.cell_lft.dc_columns`): a kinematic row ``d e / dt = edot`` is ``c e_j'`` in every
 member, so ``det X = +- c minor(X)`` with column ``j`` deleted; zeroing that column's slopes and
 remainder (row ``i`` kept) leaves every determinant as it was, and the slosh damping (it acts on
 ``edot`` only) and the remainder's share in the velocity columns drop out of the test.
@@ -169,7 +169,7 @@ def zero_frequency(sys: LFTData, beta: float = 1.0, *, reference: LFTData | None
     above :data:`INFLUENCE_FLOOR` of the largest) are fixed at each vertex of their box.
 
     ``reference``: the LFT whose members ``sys`` stands for at ``w = 0`` (``sys`` with columns
-    that no member's determinant depends on zeroed: :func:`~.envelope_mu.dc_columns`); each
+    that no member's determinant depends on zeroed: :func:`~.cell_lft.dc_columns`); each
     vertex's nominal Hurwitz test is made on it (the two have the same determinant there).
     ``vertices_only`` skips the plain test (for testing the vertex route on its own).
     """
@@ -277,7 +277,7 @@ def prove_low_band(sys: LFTData, *, deadline: float | None = None, certify: bool
     """Tests A-D of the module docstring on a balanced LFT (None when the slowest mode is not a lone real root).
 
     ``zero``: the LFT of the zero-frequency test D when it differs from ``sys`` (columns no
-    determinant depends on zeroed, :func:`~.envelope_mu.dc_columns`).  ``zero_proved``: the caller
+    determinant depends on zeroed, :func:`~.cell_lft.dc_columns`).  ``zero_proved``: the caller
     has proved D on a convex set of real members that holds every member it stands for (the
     determinant test of :mod:`.aperiodic` on the cell's enclosure, ``G0 + sum z_i G_i + Delta``
     with ``|Delta| <= R``); the proof's segments then run inside that set.  ``zero_cover``: where

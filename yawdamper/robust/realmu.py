@@ -73,7 +73,7 @@ _U = float(np.finfo(float).eps) / 2
 #: L-BFGS-B's relative decrease per iteration; SciPy's default is 2.2e-9).  A sweep wants each
 #: scaling for the frequency interval it proves, not for the last digits of its eigenvalue at
 #: one frequency.  On the scheduled design at ``k = 1`` (the whole envelope, 120 s, one process,
-#: with :func:`~.envelope_mu.descriptor_lft` and the split rule of ``envelope_mu._mu_split``;
+#: with :func:`~.cell_lft.descriptor_lft` and the split rule of ``envelope_mu._mu_split``;
 #: ``benchmarks/bench_robust.py --k1``) 47.6 % of the box was proved against 45.8 % at the default
 #: (one run each).  (With the split rule before, which re-solved the D-G test at this tolerance
 #: too, the figures were 40 % against 18.5 %: most of that was the rule's.)  Only the sweep's
