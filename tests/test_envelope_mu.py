@@ -399,13 +399,15 @@ def test_vertex_rays_find_the_nearest_unstable_vertex():
     assert g is not None and box_distance(ranges, g[0]) == pytest.approx(0.75, abs=1e-5)
 
 
-def test_a_cell_at_the_empty_tank_is_proved_by_the_lyapunov_route_only(monkeypatch):
+def test_a_cell_at_the_empty_tank_is_proved_only_by_the_routes_made_for_the_fill_scaled_form(monkeypatch):
     """Regression (2026-12-25): a cell touching an empty tank is enclosed in the fill-scaled form
     ``K0``, a congruence of the closed loop (see the eigenvalue test above); the mu sweep once ran
     on ``K0`` and "proved" it.  Now such a cell of designs/scheduled.toml (fill 0..0.0625,
     dihedral 2..2.1 deg, N_r' and the slosh frequency factor at a tenth of their ranges) is
-    proved by the block-diagonal Lyapunov certificate, and with that certificate refused it is
-    not proved at all: no other route accepts ``K0``."""
+    proved by the block-diagonal Lyapunov certificate or by the sweep with the fuel's frequency
+    as an uncertainty (``fuel_frequency_lft``, which takes ``K0`` apart into the body and the fuel
+    and is tested in ``tests/test_fuel_frequency.py``); with the certificate refused and that
+    sweep off it is not proved at all: no other route accepts ``K0``."""
     from yawdamper.robust import envelope_mu as em
     from yawdamper.robust.lmi import LMICertificate
 
@@ -422,6 +424,8 @@ def test_a_cell_at_the_empty_tank_is_proved_by_the_lyapunov_route_only(monkeypat
         return LMICertificate("decay", False, "refused", "", -1.0, enc.eps, sigma, 0, 0.0)
 
     monkeypatch.setattr(em, "decay_certificate", refuse)
+    assert em._cell_proved(fam, box, time.monotonic() + 60.0).proved  # the fuel-frequency sweep
+    monkeypatch.setattr(em, "FUEL_FREQUENCY", False)
     out = em._cell_proved(fam, box, time.monotonic() + 60.0)
     assert not out.proved and "Lyapunov" in out.why
 

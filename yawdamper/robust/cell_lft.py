@@ -22,7 +22,8 @@ import numpy as np
 from .enclosure import MatrixEnclosure, norm2_bound
 from .realmu import LFTData
 
-__all__ = ["CellLFT", "cell_lft", "descriptor_lft", "dc_columns", "MOVE_RE_BELOW", "MOVE_RE_FRACTION"]
+__all__ = ["CellLFT", "cell_lft", "descriptor_lft", "dc_columns", "fuel_frequency_lft", "MOVE_RE_BELOW",
+           "MOVE_RE_FRACTION"]
 
 _U = 2.0 ** -53
 _RANK_RTOL = 1e-10
@@ -313,3 +314,68 @@ def descriptor_lft(enc: MatrixEnclosure) -> CellLFT:
         D[c] = w * B[j]
     lft = LFTData(A0, B, C, D, tuple(tuple(b) for b in blocks), tuple(names), full)
     return CellLFT(lft, R, rho, ranks, outputs)
+
+
+def fuel_frequency_lft(cl: CellLFT, blocks: tuple[tuple[int, ...], ...]) -> LFTData:
+    """The LFT of a fill-scaled cell with the fuel's own frequency as complex scalars (two time scales).
+
+    Near an empty tank the cell's enclosure is that of the fill-scaled matrix ``K0`` (body states
+    ``b``, fuel states ``f``; :mod:`.bnb`): the closed loop is similar to
+    ``X(eps) = [[K_bb, K_bf], [eps K_fb, eps K_ff]]`` with ``eps = sqrt(fill)``, whose fuel roots
+    go to ``s = 0`` with the fill (``eps eig(K_ff - K_fb K_bb^-1 K_bf)``), so no sweep over one
+    frequency can prove a cell that touches fill 0.  Dividing the fuel rows of ``sI - X(eps)`` by
+    ``eps`` leaves ``P(s, sigma) = [[sI - K_bb, -K_bf], [-K_fb, sigma I - K_ff]]`` at
+    ``sigma = s / eps``: an eigenvalue ``s`` of ``X(eps)`` with ``Re s >= 0`` makes ``P(s, sigma)``
+    singular with ``Re sigma >= 0`` too.  The fuel's frequency ``sigma`` becomes an uncertainty by
+    the bilinear (Cayley) map ``sigma = a (1 + z) / (1 - z)``, ``|z| <= 1`` exactly where
+    ``Re sigma >= 0`` (``a > 0``): the fuel rows ``sigma y = r`` (``r = G_f [x; y] + B_f w``, the
+    cell's LFT) are ``p = a y + r``, ``v = z p``, ``y = (r - v) / a``, so with
+    ``Y = (aI - G0_ff)^-1`` (the nominal only; the fuel block's uncertainty stays in the real
+    channels ``w``)
+
+        ``xdot = (G0_bb + G0_bf Y G0_fb) x - G0_bf Y v + (B_b + G0_bf Y B_f) w``,
+        ``p = 2a Y G0_fb x + (I - 2a Y) v + 2a Y B_f w``,
+        ``q = (C_b + C_f Y G0_fb) x - C_f Y v + (D + C_f Y B_f) w``:
+
+    an LFT in the body states alone with ``z I`` on the channels ``(p, v)``.  If the mu sweep
+    proves every member of it stable (the nominal Hurwitz, ``w = inf`` well posed), no ``X(eps)``
+    of the cell, for any ``eps > 0``, has an eigenvalue with ``Re s >= 0``: every fill in
+    ``(0, 1]`` of the cell (the fill-0 point has no fuel states and is another structure).
+    ``zI`` commutes with any similarity of its channels; they are taken in the real basis
+    (:func:`scipy.linalg.cdf2rdf`) that makes the nominal ``I - 2a Y`` block-diagonal and normal,
+    and the repeated ``z`` is covered by one complex scalar per channel (1x1 full blocks, a
+    superset), whose diagonal D-scaling is then close to the repeated block's own (on the 747's
+    cells: 0.59 against the spectral radius 0.588).  ``a`` is the nominal fuel block's
+    ``sqrt |det G0_ff|``, its natural frequency in the fill-scaled units.  The data are formed in
+    floating point, as the low band's Cayley realization is (:mod:`.lowband`).
+    """
+    import scipy.linalg as sla
+
+    L = cl.lft
+    b, f = (list(x) for x in blocks)
+    nf = len(f)
+    G0, Bd, Cd, Dd = L.A, L.B, L.C, L.D
+    Gff = G0[np.ix_(f, f)]
+    a = math.sqrt(abs(float(np.linalg.det(Gff)))) ** (2.0 / nf) if nf else 1.0
+    if not (math.isfinite(a) and a > 0.0):
+        a = 1.0
+    Y = np.linalg.inv(a * np.eye(nf) - Gff)
+    Gbb, Gbf, Gfb = G0[np.ix_(b, b)], G0[np.ix_(b, f)], G0[np.ix_(f, b)]
+    Bb, Bf, Cb, Cf = Bd[b], Bd[f], Cd[:, b], Cd[:, f]
+    Dpv = np.eye(nf) - 2.0 * a * Y
+    T = np.eye(nf)
+    ev, V = np.linalg.eig(Dpv)
+    if np.all(np.isfinite(V)) and np.linalg.cond(V) < 1e8:
+        _, Vr = sla.cdf2rdf(ev, V)
+        if np.linalg.cond(Vr) < 1e8:
+            T = np.real(Vr)
+    Ti = np.linalg.inv(T)
+    A = Gbb + Gbf @ Y @ Gfb
+    B = np.hstack([-Gbf @ Y @ T, Bb + Gbf @ Y @ Bf])
+    C = np.vstack([Ti @ (2.0 * a * Y @ Gfb), Cb + Cf @ Y @ Gfb])
+    D = np.block([[Ti @ Dpv @ T, Ti @ (2.0 * a * Y @ Bf)], [-Cf @ Y @ T, Dd + Cf @ Y @ Bf]])
+
+    def shift(blks: tuple[tuple[int, ...], ...]) -> tuple[tuple[int, ...], ...]:
+        return tuple(tuple(i + nf for i in bb) for bb in blks)
+
+    return LFTData(A, B, C, D, shift(L.blocks), L.names, tuple((i,) for i in range(nf)) + shift(L.full))

@@ -61,9 +61,17 @@ linear fractional representation and its stability is decided by the mixed-mu up
    A cell touching an empty tank is enclosed in the fill-scaled slosh coordinates of the maps,
    ``K0 = S^-1 H S^-1`` with ``H`` similar to the state matrix and ``S = diag(I, fill^(1/4) I)``
    on the fuel states: a congruence, not a similarity, so its eigenvalues are not the closed
-   loop's and the mu route does not apply.  Such a piece is proved as the maps prove it, by a
-   block-diagonal Lyapunov matrix (:func:`_cell_proved`); before 2026-12-25 the mu sweep was run
-   on ``K0`` itself, which proved nothing about the closed loop there.  The determinant test
+   loop's and the mu route does not apply.  Such a piece is first put to the sweep of
+   :func:`~.cell_lft.fuel_frequency_lft` (:data:`FUEL_FREQUENCY`): the fuel rows of ``sI - X``
+   divided by ``sqrt(fill)`` leave the fuel's own frequency ``sigma = s / sqrt(fill)``, which the
+   bilinear map turns into complex scalars ``|z| <= 1`` (the right half-plane), so one sweep over
+   the body's frequency proves every fill of the cell above 0 at once: the fuel roots that crowd
+   ``s = 0`` with the fill never come near the test.  A shallow cell not touching fill 0 whose
+   sweep fails at ``w = 0`` (the fuel roots near ``s = 0`` with the spiral, fill at most
+   :data:`FUEL_FREQUENCY_FILL`) is tried in this form too.  Failing that, a piece at an empty tank
+   is proved as the maps prove it, by a block-diagonal Lyapunov matrix (:func:`_cell_proved`);
+   before 2026-12-25 the mu sweep was run on ``K0`` itself, which proved nothing about the closed
+   loop there.  The determinant test
    takes the fill-scaled form wherever the fuel sloshes: ``det K0 = det H / det(S)^2`` has the
    sign of ``det H``.  The envelope is first split at the outermost fixity boundaries
    (:func:`~.bnb.initial_cells`), as the maps are.
@@ -111,7 +119,7 @@ from .bnb import (
     witness_search,
 )
 from .box import ParameterBox
-from .cell_lft import CellLFT, cell_lft, dc_columns, descriptor_lft
+from .cell_lft import CellLFT, cell_lft, dc_columns, descriptor_lft, fuel_frequency_lft
 from .enclosure import MatrixEnclosure, enclose
 from .family import CellPiece, ClosedLoopFamily, CustomFamily, DescriptorFn, Structure, _StructureFn
 from .kyp import hurwitz_certificate
@@ -129,6 +137,11 @@ SEQUENTIAL = True
 #: Element-coordinate pieces enclosed as the pencil pair and put to :func:`descriptor_lft` (off:
 #: the state matrix and :func:`cell_lft`, the benchmark's baseline).
 DESCRIPTOR = True
+
+#: Pieces near an empty tank first put to the sweep of :func:`~.cell_lft.fuel_frequency_lft` (the fuel's
+#: frequency as an uncertainty), then to the block-diagonal Lyapunov matrix (off: the Lyapunov matrix alone,
+#: the benchmark's baseline).
+FUEL_FREQUENCY = True
 
 __all__ = ["CERTIFY", "SEQUENTIAL", "CellLFT", "cell_lft", "dc_columns", "descriptor_lft", "EnvelopeCell",
            "EnvelopeProof", "prove_envelope", "Test", "crossed", "rightmost"]
@@ -223,7 +236,9 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
     The mu route needs matrices *similar* to the closed loop's.  The fill-scaled form of a cell
     touching an empty tank is not: it is ``K0 = S^-1 H S^-1`` with ``H`` similar to the state
     matrix and ``S = diag(I, fill^(1/4) I)`` (:mod:`.bnb`), a congruence, whose eigenvalues
-    differ (``tests/test_envelope_mu.py``).  Such a piece is proved as the maps prove it: a
+    differ (``tests/test_envelope_mu.py``).  Such a piece is first put to the sweep of
+    :func:`~.cell_lft.fuel_frequency_lft` (the fuel's frequency as complex scalars, every fill
+    above 0 at once; :func:`_fuel_frequency_proved`), else proved as the maps prove it: a
     block-diagonal Lyapunov matrix ``P`` commuting with ``S`` and ``He(P K0) < 0`` on every
     member (:func:`~.lmi.decay_certificate`, re-checked at the vertices, the coordinates beyond
     :data:`~.bnb.MAX_VERTEX_COORDINATES` folded into the remainder), so ``He(P H) = S He(P K0) S
@@ -248,6 +263,12 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             enc = enclose(piece.fn, piece.coords, piece.fixed, scales=piece.scales, sequential=sequential)
         if not math.isfinite(enc.eps):
             return _Outcome(False, "the enclosure is unbounded", solves, enc, piece, hints=found)
+        at: tuple[LFTData, float] | None = None
+        if piece.blocks is not None and FUEL_FREQUENCY:  # the two time scales near an empty tank
+            ok, ns, at = _fuel_frequency_proved(enc, piece, deadline, certify)
+            solves += ns
+            if ok:
+                continue
         if piece.blocks is not None:  # the congruent fill-scaled form near an empty tank (docstring)
             h = (hints or {}).get(piece.structure)
             # refute: a member of the enclosure with Re >= 0 means no P exists, so the SDP (0.45 s)
@@ -258,8 +279,9 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             if cert.P is not None:
                 found[piece.structure] = cert.P
             if not cert.certified:
-                return _Outcome(False, f"near the empty tank: no block-diagonal Lyapunov certificate ({cert.status})",
-                                solves, enc, piece, hints=found)
+                return _Outcome(False, f"near the empty tank: no block-diagonal Lyapunov certificate ({cert.status})"
+                                + ("" if at is None else f" and the fuel-frequency sweep stopped at w = {at[1]:.3g}"),
+                                solves, enc, piece, hints=found, where=at)
             continue
         try:
             cl = descriptor_lft(enc) if pencil else cell_lft(enc)
@@ -273,6 +295,18 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             bal = cl.lft.balanced()
             sw = prove_mu_below(bal, 1.0, deadline=deadline, certify=certify)
             solves += sw.solves
+            shallow = (isinstance(family, ClosedLoopFamily) and piece.note == "element"
+                       and box.value("fill", family.nominal("fill"))[1] <= FUEL_FREQUENCY_FILL)
+            if not sw.proved and sw.failed_at == 0.0 and FUEL_FREQUENCY and shallow:
+                assert isinstance(family, ClosedLoopFamily)
+                # a shallow tank whose fuel roots crowd s = 0 with the spiral: its fill-scaled form
+                fs = family.pieces(box, small_fill=True, fill_scaled=True, structures=(piece.structure,))
+                if fs and fs[0].blocks is not None:
+                    fenc = enclose(fs[0].fn, fs[0].coords, fs[0].fixed, scales=fs[0].scales, sequential=sequential)
+                    ok, ns, _ = _fuel_frequency_proved(fenc, fs[0], deadline, certify)
+                    solves += ns
+                    if ok:
+                        continue
             if low_band and not sw.proved and sw.failed_at == 0.0:
                 # the slow real root (the spiral) near s = 0: the low-band proof (.lowband)
                 cover = (_CoverTask(family, box, root or box, piece.structure, deadline, sequential)
@@ -313,6 +347,32 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             return _Outcome(False, sw.reason, solves, enc, piece,
                             where=None if sw.failed_at is None else (bal, sw.failed_at))
     return _Outcome(True, "", solves)
+
+
+#: The highest fill of a cell whose sloshing piece, failing the sweep at ``w = 0``, is also tried in its
+#: fill-scaled form by :func:`_fuel_frequency_proved` (its fuel roots are then near ``s = 0``).
+FUEL_FREQUENCY_FILL = 0.125
+
+
+def _fuel_frequency_proved(enc: MatrixEnclosure, piece: CellPiece, deadline: float, certify: bool
+                           ) -> tuple[bool, int, tuple[LFTData, float] | None]:
+    """The sweep of :func:`~.cell_lft.fuel_frequency_lft` on a fill-scaled piece: proved, solves, where it stopped.
+
+    Proved means every closed loop of the cell with a positive fill is stable (the function's
+    docstring); the nominal of the LFT must be proved Hurwitz first (:func:`~.kyp.hurwitz_certificate`).
+    """
+    assert piece.blocks is not None
+    if not math.isfinite(enc.eps):
+        return False, 0, None
+    try:
+        ff = fuel_frequency_lft(cell_lft(enc), piece.blocks)
+        if not hurwitz_certificate(np.asarray(ff.A, dtype=float)):
+            return False, 0, None
+        bal = ff.balanced()
+        sw = prove_mu_below(bal, 1.0, deadline=deadline, certify=certify)
+    except (np.linalg.LinAlgError, ValueError, ZeroDivisionError):
+        return False, 0, None
+    return sw.proved, sw.solves, None if sw.proved or sw.failed_at is None else (bal, sw.failed_at)
 
 
 #: Sub-cells the determinant cover (:class:`_CoverTask`) may enclose per cell, and its depth.
@@ -434,13 +494,15 @@ def _decide(ctx: MapContext, cell: ParameterBox, depth: int, time_left: float, l
                                       lam, "witness on the sample grid"), None, ns)
     if depth < ctx.max_depth and enc is not None and piece is not None and time.monotonic() < deadline:
         # stopped at test D (a singular member not excluded): the determinant test's split rule
+        dih = _empty_tank_split(cell, box, piece) if piece.blocks is not None else None
         if out.det is not None:
             axis = _aperiodic_split(cell, box, enc, piece, out.det[0], out.det[1])
+        elif dih is not None:
+            axis = dih
         elif out.where is not None:
             axis = _mu_split(cell, box, enc, piece, *out.where)
         else:
-            dih = _empty_tank_split(cell, box, piece) if piece.blocks is not None else None
-            axis = split_axis(cell, box, enc, piece) if dih is None else dih
+            axis = split_axis(cell, box, enc, piece)
         return _Decision(None, axis, ns, out.hints)
     lv, llam, lth = local_witness_search(ctx, cell, z0)
     if math.isfinite(lv) and lv > 1e-9:
