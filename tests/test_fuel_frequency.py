@@ -161,3 +161,31 @@ def test_an_empty_tank_cell_of_the_scheduled_design_is_proved(empty_tank_cell):
         th[box.names.index("fill")] = max(th[box.names.index("fill")], 1e-6)
         A, _ = fam.point(box.names, tuple(th))
         assert np.linalg.eigvals(A).real.max() < 0.0
+
+
+def test_a_repeated_complex_scalar_gets_a_full_hermitian_scaling():
+    """Oracle: ``mu`` of a single repeated complex scalar block ``z I`` is the spectral radius of
+    ``M`` (Packard & Doyle 1993, sec. 9.1).  For a non-normal 2x2 ``M`` with ``rho(M) = 0.8`` and
+    ``inf_diag ||d M d^-1|| > 1`` (checked on a grid), the D-G bound with the block declared
+    repeated (``crep``) proves ``mu < 1`` with a non-diagonal Hermitian ``D``, while two independent
+    complex scalars (1x1 full blocks, a superset) cannot; with ``rho(M) = 1.05`` it is never proved.
+    Tolerance: the re-checked eigenvalue of ``Phi`` must be negative (a proof), nothing else."""
+    from yawdamper.robust.realmu import dg_scaling
+
+    V = np.array([[-0.704 - 2.325j, -1.265 - 0.219j], [-0.623 - 1.246j, 0.041 - 0.732j]])
+    for rho, proved in ((0.8, True), (1.05, False)):
+        M = V @ np.diag([rho, -rho * 0.9j]) @ np.linalg.inv(V)
+        assert math.isclose(max(abs(np.linalg.eigvals(M))), rho, rel_tol=1e-12)
+        diag_best = min(np.linalg.norm(np.diag([1.0, d]) @ M @ np.diag([1.0, 1.0 / d]), 2)
+                        for d in np.geomspace(1e-4, 1e4, 801))
+        assert diag_best > 1.0
+        rep = dg_scaling(M, (), 1.0, crep=((0, 1),))
+        ind = dg_scaling(M, (), 1.0, full=((0,), (1,)))
+        assert ind is None or ind[2] >= 0.0
+        if proved:
+            assert rep is not None and rep[2] < 0.0
+            Dm = rep[0]
+            assert abs(Dm[0, 1]) > 0.0 and np.allclose(Dm, Dm.conj().T)
+            assert np.linalg.eigvalsh(Dm).min() > 0.0
+        else:
+            assert rep is None or rep[2] >= 0.0

@@ -343,9 +343,11 @@ def fuel_frequency_lft(cl: CellLFT, blocks: tuple[tuple[int, ...], ...]) -> LFTD
     ``(0, 1]`` of the cell (the fill-0 point has no fuel states and is another structure).
     ``zI`` commutes with any similarity of its channels; they are taken in the real basis
     (:func:`scipy.linalg.cdf2rdf`) that makes the nominal ``I - 2a Y`` block-diagonal and normal,
-    and the repeated ``z`` is covered by one complex scalar per channel (1x1 full blocks, a
-    superset), whose diagonal D-scaling is then close to the repeated block's own (on the 747's
-    cells: 0.59 against the spectral radius 0.588).  ``a`` is the nominal fuel block's
+    and ``z I`` is a repeated complex scalar block (:attr:`~.realmu.LFTData.crep`: ``D`` any
+    Hermitian positive definite matrix on it, ``G`` zero), whose diagonal D-scaling in that basis
+    is already close to its exact bound (on a 747 cell's nominal: 0.590 against the spectral
+    radius 0.588); :class:`~.dgsolve.DiagonalDG` fills in the rest of the block where the diagonal
+    does not prove.  ``a`` is the nominal fuel block's
     ``sqrt |det G0_ff|``, its natural frequency in the fill-scaled units.  The data are formed in
     floating point, as the low band's Cayley realization is (:mod:`.lowband`).
     """
@@ -378,4 +380,4 @@ def fuel_frequency_lft(cl: CellLFT, blocks: tuple[tuple[int, ...], ...]) -> LFTD
     def shift(blks: tuple[tuple[int, ...], ...]) -> tuple[tuple[int, ...], ...]:
         return tuple(tuple(i + nf for i in bb) for bb in blks)
 
-    return LFTData(A, B, C, D, shift(L.blocks), L.names, tuple((i,) for i in range(nf)) + shift(L.full))
+    return LFTData(A, B, C, D, shift(L.blocks), L.names, shift(L.full), (tuple(range(nf)),))

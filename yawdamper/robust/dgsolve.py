@@ -262,12 +262,14 @@ class DiagonalDG(ScaledNormD):
     numbers; it can only withhold a proof.
     """
 
-    def __init__(self, blocks: tuple[tuple[int, ...], ...], q: int, full: tuple[tuple[int, ...], ...] = ()) -> None:
+    def __init__(self, blocks: tuple[tuple[int, ...], ...], q: int, full: tuple[tuple[int, ...], ...] = (),
+                 crep: tuple[tuple[int, ...], ...] = ()) -> None:
         super().__init__(blocks, q, full)
         real = np.zeros(q, dtype=bool)
         for b in blocks:
             real[list(b)] = True
         self.real = np.nonzero(real)[0]
+        self.crep = crep
 
     def objective(self, M: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray]:
         """``f`` and its gradient at ``p = [log d per group, gh per real channel]``."""
@@ -326,5 +328,62 @@ class DiagonalDG(ScaledNormD):
         Dm = np.diag(d).astype(complex)
         Gm = np.diag(gh * d).astype(complex)
         val, _ = f(np.concatenate([[*(x[self.inv == g][0] for g in range(self.ng))], gh[ridx]]))
+        if self.crep and val >= beta * beta:  # only where the diagonal scalings do not prove
+            Dm, Gm, val = self._repeated(M, np.exp(0.5 * x), gh, Dm, Gm, val)
         nm = max(1.0, float(np.linalg.norm(M, 2)))
         return Dm, Gm, (val - beta * beta) / (nm * nm)
+
+    def _repeated(self, M: np.ndarray, e: np.ndarray, gh: np.ndarray, Dm: np.ndarray, Gm: np.ndarray,
+                  val: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """A full Hermitian ``D`` on each repeated complex scalar block, from the diagonal solution.
+
+        ``D = E W* W E`` with ``E = diag(e)`` the diagonal solution's ``D^1/2`` and ``W`` the
+        identity but for any invertible block ``X`` on a repeated complex scalar ``z I`` (which
+        commutes with it; ``G`` is zero there, so ``G = E Gh E`` is unchanged):
+        ``W E Phi E W* ~ S'* S' + j (Gh S' - S'* Gh) - beta^2 I`` with ``S' = W S W^-1``.  ``X`` is
+        found by Nelder-Mead from the identity; kept only if it lowers ``f``, and re-checked by
+        :func:`~.realmu.dg_scaling` like every scaling.  ``D`` and ``G`` are divided by the largest
+        eigenvalue of ``D`` (``Phi`` scales with them: its sign is kept).
+        """
+        from scipy.optimize import minimize
+
+        q = self.q
+        S = (e[:, None] * M) / e[None, :]
+        Gh = np.diag(gh)
+        W = np.eye(q, dtype=complex)
+        best = val
+        for cb in self.crep:
+            idx = list(cb)
+            k = len(idx)
+            if k < 2:
+                continue
+
+            def f(y: np.ndarray, idx: list[int] = idx, k: int = k) -> float:
+                X = (y[: k * k] + 1j * y[k * k:]).reshape(k, k)
+                Wt = W.copy()
+                Wt[np.ix_(idx, idx)] = X
+                try:
+                    St = Wt @ S @ np.linalg.inv(Wt)
+                except np.linalg.LinAlgError:
+                    return math.inf
+                Sh = St.conj().T
+                H = Sh @ St + 1j * (Gh @ St - Sh @ Gh)
+                v = float(np.linalg.eigvalsh(0.5 * (H + H.conj().T))[-1])
+                return v if math.isfinite(v) else math.inf
+
+            y0 = np.concatenate([np.eye(k).reshape(-1), np.zeros(k * k)])
+            try:
+                res = minimize(f, y0, method="Nelder-Mead", options={"maxiter": 400 * k, "xatol": 1e-6,
+                                                                      "fatol": 1e-9 * max(best, 1.0)})
+            except (ValueError, np.linalg.LinAlgError):
+                continue
+            if res.fun < best and np.all(np.isfinite(res.x)):
+                best = float(res.fun)
+                W[np.ix_(idx, idx)] = (res.x[: k * k] + 1j * res.x[k * k:]).reshape(k, k)
+        if best >= val:
+            return Dm, Gm, val
+        E = np.diag(e).astype(complex)
+        D2 = E @ W.conj().T @ W @ E
+        D2 = 0.5 * (D2 + D2.conj().T)
+        top = float(np.linalg.eigvalsh(D2).max())
+        return D2 / top, Gm / top, best

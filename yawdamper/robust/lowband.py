@@ -105,7 +105,7 @@ def cayley(sys: LFTData, r: float) -> LFTData:
     B2 = Ki @ sys.B
     C2 = 2.0 * r * (sys.C @ Ki)
     D2 = sys.D - sys.C @ B2
-    return LFTData(A2, B2, C2, D2, sys.blocks, sys.names, sys.full)
+    return LFTData(A2, B2, C2, D2, sys.blocks, sys.names, sys.full, sys.crep)
 
 
 #: Exponents ``t`` of the low band radius ``|l1|^(1 - t) |l2|^t`` :func:`prove_low_band` may try,
@@ -230,13 +230,15 @@ def _vertex_nominal(ref: LFTData, sys: LFTData, vs: list[int], signs: tuple[floa
 def _drop(sys: LFTData, fixed: list[int]) -> LFTData:
     """The LFT without the channels of the fixed coordinates (their values folded into ``A``)."""
     keep_blocks = [i for i in range(len(sys.blocks)) if i not in fixed]
-    chans = [c for i in keep_blocks for c in sys.blocks[i]] + [c for fb in sys.full for c in fb]
+    chans = ([c for i in keep_blocks for c in sys.blocks[i]] + [c for fb in sys.full for c in fb]
+             + [c for cb in sys.crep for c in cb])
     pos = {c: j for j, c in enumerate(chans)}
     blocks = tuple(tuple(pos[c] for c in sys.blocks[i]) for i in keep_blocks)
     full = tuple(tuple(pos[c] for c in fb) for fb in sys.full)
+    crep = tuple(tuple(pos[c] for c in cb) for cb in sys.crep)
     idx = np.array(chans, dtype=int)
     return LFTData(sys.A, sys.B[:, idx], sys.C[idx], sys.D[np.ix_(idx, idx)], blocks,
-                   tuple(sys.names[i] for i in keep_blocks), full)
+                   tuple(sys.names[i] for i in keep_blocks), full, crep)
 
 
 @dataclass(frozen=True)

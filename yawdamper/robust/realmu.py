@@ -97,6 +97,10 @@ class LFTData:
         square matrix of spectral norm ``<= 1`` (nominal 0), scaled by ``D = d I`` and ``G = 0``
         (Fan, Tits & Doyle 1991, the mixed structure), e.g. an enclosure's remainder
         (:mod:`.envelope_mu`).  ``delta`` arguments name the real parameters only.
+    crep : tuple of tuple of int
+        Channel indices of repeated complex scalars ``z I`` (default none, nominal 0, ``|z| <= 1``):
+        ``D`` is any Hermitian positive definite matrix on such a block and ``G`` is zero there
+        (the fuel's own frequency of :func:`~.cell_lft.fuel_frequency_lft`).
     """
 
     A: np.ndarray
@@ -106,6 +110,7 @@ class LFTData:
     blocks: tuple[tuple[int, ...], ...]
     names: tuple[str, ...]
     full: tuple[tuple[int, ...], ...] = ()
+    crep: tuple[tuple[int, ...], ...] = ()
 
     @property
     def n(self) -> int:
@@ -138,13 +143,13 @@ class LFTData:
         """
         cc = self.channel_values(np.asarray(centre, dtype=float))
         hh = self.channel_values(np.asarray(half, dtype=float))
-        for fb in self.full:  # a full block keeps its unit ball
+        for fb in self.full + self.crep:  # a complex block keeps its unit ball
             hh[list(fb)] = 1.0
         Q = np.linalg.inv(np.eye(self.q) - self.D * cc[None, :])
         QD, QC = Q @ self.D, Q @ self.C
         A2 = self.A + (self.B * cc[None, :]) @ QC
         B2 = (self.B + (self.B * cc[None, :]) @ QD) * hh[None, :]
-        return LFTData(A2, B2, QC, QD * hh[None, :], self.blocks, self.names, self.full)
+        return LFTData(A2, B2, QC, QD * hh[None, :], self.blocks, self.names, self.full, self.crep)
 
     def balanced(self) -> LFTData:
         """A diagonal similarity of states and channels (``diag`` commutes with ``Delta``): smaller norms."""
@@ -156,7 +161,7 @@ class LFTData:
         sx, sw = s[:n], tie_full(s[n:], self.full)
         return LFTData(self.A * (1 / sx)[:, None] * sx[None, :], self.B * (1 / sx)[:, None] * sw[None, :],
                        self.C * (1 / sw)[:, None] * sx[None, :], self.D * (1 / sw)[:, None] * sw[None, :],
-                       self.blocks, self.names, self.full)
+                       self.blocks, self.names, self.full, self.crep)
 
 
 def tie_full(S: np.ndarray, full: tuple[tuple[int, ...], ...]) -> np.ndarray:
@@ -314,12 +319,12 @@ class _Problem:
 
 
 @lru_cache(maxsize=16)
-def _problem(blocks: tuple[tuple[int, ...], ...], q: int, full: tuple[tuple[int, ...], ...] = ()
-             ) -> _Problem | DirectDG | DiagonalDG:
-    if full:  # the enclosure LFTs (many channels): no SDP per frequency, see .dgsolve
+def _problem(blocks: tuple[tuple[int, ...], ...], q: int, full: tuple[tuple[int, ...], ...] = (),
+             crep: tuple[tuple[int, ...], ...] = ()) -> _Problem | DirectDG | DiagonalDG:
+    if full or crep:  # the enclosure LFTs (many channels): no SDP per frequency, see .dgsolve
         from .dgsolve import DiagonalDG
 
-        return DiagonalDG(blocks, q, full)
+        return DiagonalDG(blocks, q, full, crep)
     return _Problem(blocks, q, full)
 
 
@@ -348,8 +353,8 @@ def _osborne(M: np.ndarray, iters: int = 30, spread: float = 1e6) -> np.ndarray:
 
 
 def dg_scaling(M: np.ndarray, blocks: tuple[tuple[int, ...], ...], beta: float, balance: bool = True,
-               full: tuple[tuple[int, ...], ...] = (), ftol: float | None = None
-               ) -> tuple[np.ndarray, np.ndarray, float] | None:
+               full: tuple[tuple[int, ...], ...] = (), ftol: float | None = None,
+               crep: tuple[tuple[int, ...], ...] = ()) -> tuple[np.ndarray, np.ndarray, float] | None:
     """The scalings ``(D, G)`` minimizing ``t`` in ``Phi <= t I`` at one frequency, re-checked.
 
     ``ftol``: the stopping tolerance of :class:`~.dgsolve.DiagonalDG`'s local minimization
@@ -367,7 +372,7 @@ def dg_scaling(M: np.ndarray, blocks: tuple[tuple[int, ...], ...], beta: float, 
     q = M.shape[0]
     S = tie_full(_osborne(M), full) if balance else np.ones(q)
     Mt = (S[:, None] * M) / S[None, :]
-    res = _problem(blocks, q, full).solve(Mt, beta, ftol)
+    res = _problem(blocks, q, full, crep).solve(Mt, beta, ftol)
     if res is None:
         return None
     Dt, Gt, _t = res
@@ -673,7 +678,7 @@ def _unit_scaled(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, eps: float
     T = tie_full(T, sys.full)
     if np.all(T == 1.0):
         return sys, Dm, Gm, eps
-    s2 = LFTData(sys.A, sys.B / T[None, :], T[:, None] * sys.C, sys.D, sys.blocks, sys.names, sys.full)
+    s2 = LFTData(sys.A, sys.B / T[None, :], T[:, None] * sys.C, sys.D, sys.blocks, sys.names, sys.full, sys.crep)
     D2 = Dm / (T[:, None] * T[None, :])
     G2 = Gm / (T[:, None] * T[None, :])
     return s2, D2, G2, eps / float(np.max(T) ** 2)
@@ -705,9 +710,9 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
     S = _osborne(frequency_response(sys0, w0)) if balance else np.ones(sys0.q)
     S = tie_full(np.exp2(np.round(np.log2(S))), sys0.full)  # constant on a full block (commutes with Delta)
     sys = LFTData(sys0.A, sys0.B / S[None, :], S[:, None] * sys0.C, S[:, None] * sys0.D / S[None, :],
-                  sys0.blocks, sys0.names, sys0.full)
+                  sys0.blocks, sys0.names, sys0.full, sys0.crep)
     M = frequency_response(sys, w0)
-    sc = dg_scaling(M, blocks, beta, balance=False, full=sys0.full, ftol=SWEEP_FTOL)
+    sc = dg_scaling(M, blocks, beta, balance=False, full=sys0.full, ftol=SWEEP_FTOL, crep=sys0.crep)
     if sc is None:
         return None, "solver failure"
     Dm, Gm, lam = sc
@@ -749,7 +754,7 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
     # is posed on the channel-scaled realization, else on the realization as given with the
     # scalings S Dm S, S Gm S (S powers of two: exact; Phi of the two differ by the congruence
     # by S), since the channel scaling that balances M(j w0) can be far from balanced elsewhere
-    if not (_structured(Dm, blocks + sys0.full) and _structured(Gm, blocks)):
+    if not (_structured(Dm, blocks + sys0.full + sys0.crep) and _structured(Gm, blocks)):
         return None, "scalings not block diagonal over the parameters"  # by construction: never
     cert = _certified(sys, Dm, Gm, beta, w0, lo, hi)
     if cert is None and not np.all(S == 1.0):
@@ -822,7 +827,7 @@ def mu_upper(sys: LFTData, w: float, *, lo: float = 0.0, hi: float | None = None
         if hi - lo <= rtol * hi:
             break
         mid = 0.5 * (lo + hi)
-        sc = dg_scaling(M, sys.blocks, mid, full=sys.full)
+        sc = dg_scaling(M, sys.blocks, mid, full=sys.full, crep=sys.crep)
         if sc is not None and sc[2] < 0:
             hi = mid
         else:

@@ -198,7 +198,7 @@ def _scale_full(sys: LFTData, k: float) -> LFTData:
     B, D = sys.B.copy(), sys.D.copy()
     B[:, cols] *= k
     D[:, cols] *= k
-    return LFTData(sys.A, B, sys.C, D, sys.blocks, sys.names, sys.full)
+    return LFTData(sys.A, B, sys.C, D, sys.blocks, sys.names, sys.full, sys.crep)
 
 
 # ---------------------------------------------------------------------------------- dynamic witnesses
