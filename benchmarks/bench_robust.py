@@ -148,6 +148,7 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
             t, cpu = time.perf_counter() - t0, time.process_time() - c0
             family_module.ELEMENT_COORDINATES = True
             envelope_module.DESCRIPTOR = True
+            envelope_module.FUEL_FREQUENCY = True
             realmu_module.SWEEP_FTOL = shipped_ftol
             lows[label] = pm.lower
             for tr in pm.trials:
@@ -207,9 +208,10 @@ def _scheduled():  # noqa: ANN202 (Plant, Design)
 def declared_box_volume(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     """The declared box itself (``k = 1``) over the whole envelope: the share of its volume proved in 120 s.
 
-    One process, as shipped and against two baselines in the same process: without the
-    pencil-pair LFT (``envelope_mu.DESCRIPTOR`` off) and with the sweep's D-G minimizations to
-    SciPy's default tolerance (``realmu.SWEEP_FTOL``).  The share is the product of each cell's
+    One process, as shipped and against three baselines in the same process: without the
+    pencil-pair LFT (``envelope_mu.DESCRIPTOR`` off), with the sweep's D-G minimizations to
+    SciPy's default tolerance (``realmu.SWEEP_FTOL``) and without the sweep with the fuel's own
+    frequency near an empty tank (``envelope_mu.FUEL_FREQUENCY`` off).  The share is the product of each cell's
     relative widths, summed over the certified cells.
     """
     from yawdamper.robust import envelope_mu as envelope_module
@@ -226,8 +228,9 @@ def declared_box_volume(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     box = ParameterBox.fill_dihedral(env.fill_range, env.dihedral_range).with_parameters(scaled)
     shipped_ftol = realmu_module.SWEEP_FTOL
     shares = {}
-    for label in ("shipped", "state-matrix LFT", "default L-BFGS-B tolerance"):
+    for label in ("shipped", "state-matrix LFT", "default L-BFGS-B tolerance", "no fuel-frequency sweep"):
         envelope_module.DESCRIPTOR = label != "state-matrix LFT"
+        envelope_module.FUEL_FREQUENCY = label != "no fuel-frequency sweep"
         realmu_module.SWEEP_FTOL = 2.220446049250313e-09 if label == "default L-BFGS-B tolerance" else shipped_ftol
         try:
             t0 = time.perf_counter()
@@ -235,15 +238,17 @@ def declared_box_volume(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
             t = time.perf_counter() - t0
         finally:
             envelope_module.DESCRIPTOR = True
+            envelope_module.FUEL_FREQUENCY = True
             realmu_module.SWEEP_FTOL = shipped_ftol
         share = sum(ParameterBox(box.names, c.lower, c.upper).volume_fraction(box)
                     for c in pr.cells if c.status == "certified")
         shares[label] = share
         print(f"    declared box (k = 1), whole envelope, one process ({label}): {100 * share:.1f} % of the volume "
               f"proved in {t:.0f} s, {len(pr.cells)} cells, {pr.status}")
-    base = shares["state-matrix LFT"]
-    if base > 0:
-        print(f"    ratio of the proved shares, shipped to state-matrix LFT: {shares['shipped'] / base:.2f}")
+    for base_label in ("state-matrix LFT", "no fuel-frequency sweep"):
+        base = shares[base_label]
+        if base > 0:
+            print(f"    ratio of the proved shares, shipped to {base_label}: {shares['shipped'] / base:.2f}")
 
 
 def _warm(i: int) -> int:

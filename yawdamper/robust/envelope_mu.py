@@ -657,7 +657,7 @@ def _mu_split(cell: ParameterBox, root: ParameterBox, enc: MatrixEnclosure, piec
     with the re-solved eigenvalues in their own metrics.
     """
     M = frequency_response(lft, w)
-    base = dg_scaling(M, lft.blocks, 1.0, full=lft.full, ftol=SWEEP_FTOL)  # as the sweep's
+    base = dg_scaling(M, lft.blocks, 1.0, full=lft.full, ftol=SWEEP_FTOL, crep=lft.crep)  # as the sweep's
     if base is None or not math.isfinite(w):
         return split_axis(cell, root, enc, piece)
     Dm, Gm, _ = base

@@ -174,7 +174,7 @@ def zero_frequency(sys: LFTData, beta: float = 1.0, *, reference: LFTData | None
     ``vertices_only`` skips the plain test (for testing the vertex route on its own).
     """
     M0 = frequency_response(sys, 0.0)
-    sc = None if vertices_only else dg_scaling(M0, sys.blocks, beta, full=sys.full)
+    sc = None if vertices_only else dg_scaling(M0, sys.blocks, beta, full=sys.full, crep=sys.crep)
     if sc is not None and sc[2] < -_margin(sys, M0, sc, beta):
         return ZeroFrequency(True, "", (), -math.inf)
     ones = [i for i, b in enumerate(sys.blocks) if len(b) == 1]
@@ -202,7 +202,7 @@ def zero_frequency(sys: LFTData, beta: float = 1.0, *, reference: LFTData | None
         if sub.q == 0:
             continue
         Mv = frequency_response(sub, 0.0)
-        sv = dg_scaling(Mv, sub.blocks, beta, full=sub.full)
+        sv = dg_scaling(Mv, sub.blocks, beta, full=sub.full, crep=sub.crep)
         if sv is None or sv[2] >= -_margin(sub, Mv, sv, beta):
             lam = "solver failure" if sv is None else f"max eig {sv[2]:.3g}"
             return ZeroFrequency(False, f"no D-G scaling at w = 0 at the vertex {_vertex_text(sys, vs, signs)} ({lam})",
