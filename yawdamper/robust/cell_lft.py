@@ -316,6 +316,12 @@ def descriptor_lft(enc: MatrixEnclosure) -> CellLFT:
     return CellLFT(lft, R, rho, ranks, outputs)
 
 
+#: :func:`fuel_frequency_lft` refuses a Cayley matrix ``aI - K_ff`` of a larger condition number.
+COND_MAX = 1e6
+#: ... and keeps the fuel's own channels (no basis change) where the normal basis is worse conditioned.
+BASIS_COND_MAX = 1e4
+
+
 def fuel_frequency_lft(cl: CellLFT, blocks: tuple[tuple[int, ...], ...]) -> LFTData:
     """The LFT of a fill-scaled cell with the fuel's own frequency as complex scalars (two time scales).
 
@@ -347,9 +353,18 @@ def fuel_frequency_lft(cl: CellLFT, blocks: tuple[tuple[int, ...], ...]) -> LFTD
     Hermitian positive definite matrix on it, ``G`` zero), whose diagonal D-scaling in that basis
     is already close to its exact bound (on a 747 cell's nominal: 0.590 against the spectral
     radius 0.588); :class:`~.dgsolve.DiagonalDG` fills in the rest of the block where the diagonal
-    does not prove.  ``a`` is the nominal fuel block's
-    ``sqrt |det G0_ff|``, its natural frequency in the fill-scaled units.  The data are formed in
-    floating point, as the low band's Cayley realization is (:mod:`.lowband`).
+    does not prove.  (Seeking the scalings instead in the eigenvector basis of ``M(jw)``'s own block
+    at each frequency, with the data in the fuel's coordinates, proved less: 97.2 % of the 747's
+    declared box at ``k = 1`` on two workers against 98.0 %.)  ``a`` is the nominal fuel block's
+    ``|det G0_ff|^(1/nf)``, its natural frequency in the fill-scaled units (for one element).  The
+    data are formed in floating point, as the low band's Cayley realization is (:mod:`.lowband`):
+    ``Y`` with a relative error of about ``cond(aI - G0_ff) u``, refused above :data:`COND_MAX`
+    (``aI - G0_ff`` is near singular only if the nominal fuel block has a real eigenvalue near
+    ``a > 0``, i.e. is unstable), and the basis change with about ``cond(T) u``, ``T`` kept below
+    :data:`BASIS_COND_MAX` (else the identity).  These errors are of the order of the rounding
+    margins the sweep already allows for (:func:`~.realmu.phi_margin`), but, as for the low band's
+    Cayley realization, not bounded apart: the route is at the sweep's level of proof ("what is not
+    proved" in :mod:`.realmu`), not above it.
     """
     import scipy.linalg as sla
 
@@ -358,18 +373,20 @@ def fuel_frequency_lft(cl: CellLFT, blocks: tuple[tuple[int, ...], ...]) -> LFTD
     nf = len(f)
     G0, Bd, Cd, Dd = L.A, L.B, L.C, L.D
     Gff = G0[np.ix_(f, f)]
-    a = math.sqrt(abs(float(np.linalg.det(Gff)))) ** (2.0 / nf) if nf else 1.0
+    a = abs(float(np.linalg.det(Gff))) ** (1.0 / nf) if nf else 1.0
     if not (math.isfinite(a) and a > 0.0):
         a = 1.0
+    if np.linalg.cond(a * np.eye(nf) - Gff) > COND_MAX:
+        raise ValueError("the fuel block's Cayley matrix aI - K_ff is nearly singular")
     Y = np.linalg.inv(a * np.eye(nf) - Gff)
     Gbb, Gbf, Gfb = G0[np.ix_(b, b)], G0[np.ix_(b, f)], G0[np.ix_(f, b)]
     Bb, Bf, Cb, Cf = Bd[b], Bd[f], Cd[:, b], Cd[:, f]
     Dpv = np.eye(nf) - 2.0 * a * Y
     T = np.eye(nf)
     ev, V = np.linalg.eig(Dpv)
-    if np.all(np.isfinite(V)) and np.linalg.cond(V) < 1e8:
+    if np.all(np.isfinite(V)) and np.linalg.cond(V) < BASIS_COND_MAX:
         _, Vr = sla.cdf2rdf(ev, V)
-        if np.linalg.cond(Vr) < 1e8:
+        if np.linalg.cond(Vr) < BASIS_COND_MAX:
             T = np.real(Vr)
     Ti = np.linalg.inv(T)
     A = Gbb + Gbf @ Y @ Gfb
