@@ -295,10 +295,9 @@ def _cell_proved(family: ClosedLoopFamily | CustomFamily, box: ParameterBox, dea
             bal = cl.lft.balanced()
             sw = prove_mu_below(bal, 1.0, deadline=deadline, certify=certify)
             solves += sw.solves
-            shallow = (isinstance(family, ClosedLoopFamily) and piece.note == "element"
-                       and box.value("fill", family.nominal("fill"))[1] <= FUEL_FREQUENCY_FILL)
-            if not sw.proved and sw.failed_at == 0.0 and FUEL_FREQUENCY and shallow:
-                assert isinstance(family, ClosedLoopFamily)
+            if (not sw.proved and sw.failed_at == 0.0 and FUEL_FREQUENCY and piece.note == "element"
+                    and isinstance(family, ClosedLoopFamily)
+                    and box.value("fill", family.nominal("fill"))[1] <= FUEL_FREQUENCY_FILL):
                 # a shallow tank whose fuel roots crowd s = 0 with the spiral: its fill-scaled form
                 fs = family.pieces(box, small_fill=True, fill_scaled=True, structures=(piece.structure,))
                 if fs and fs[0].blocks is not None:

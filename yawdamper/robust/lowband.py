@@ -73,7 +73,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -105,7 +105,7 @@ def cayley(sys: LFTData, r: float) -> LFTData:
     B2 = Ki @ sys.B
     C2 = 2.0 * r * (sys.C @ Ki)
     D2 = sys.D - sys.C @ B2
-    return LFTData(A2, B2, C2, D2, sys.blocks, sys.names, sys.full, sys.crep)
+    return replace(sys, A=A2, B=B2, C=C2, D=D2)
 
 
 #: Exponents ``t`` of the low band radius ``|l1|^(1 - t) |l2|^t`` :func:`prove_low_band` may try,

@@ -45,7 +45,7 @@ import math
 import time
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
@@ -149,7 +149,7 @@ class LFTData:
         QD, QC = Q @ self.D, Q @ self.C
         A2 = self.A + (self.B * cc[None, :]) @ QC
         B2 = (self.B + (self.B * cc[None, :]) @ QD) * hh[None, :]
-        return LFTData(A2, B2, QC, QD * hh[None, :], self.blocks, self.names, self.full, self.crep)
+        return replace(self, A=A2, B=B2, C=QC, D=QD * hh[None, :])
 
     def balanced(self) -> LFTData:
         """A diagonal similarity of states and channels (``diag`` commutes with ``Delta``): smaller norms."""
@@ -159,9 +159,10 @@ class LFTData:
         big = np.block([[self.A, self.B], [self.C, self.D]])
         _, (s, _p) = sla.matrix_balance(big, permute=False, separate=True)
         sx, sw = s[:n], tie_full(s[n:], self.full)
-        return LFTData(self.A * (1 / sx)[:, None] * sx[None, :], self.B * (1 / sx)[:, None] * sw[None, :],
-                       self.C * (1 / sw)[:, None] * sx[None, :], self.D * (1 / sw)[:, None] * sw[None, :],
-                       self.blocks, self.names, self.full, self.crep)
+        return replace(self, A=self.A * (1 / sx)[:, None] * sx[None, :],
+                       B=self.B * (1 / sx)[:, None] * sw[None, :],
+                       C=self.C * (1 / sw)[:, None] * sx[None, :],
+                       D=self.D * (1 / sw)[:, None] * sw[None, :])
 
 
 def tie_full(S: np.ndarray, full: tuple[tuple[int, ...], ...]) -> np.ndarray:
@@ -678,7 +679,7 @@ def _unit_scaled(sys: LFTData, Dm: np.ndarray, Gm: np.ndarray, eps: float
     T = tie_full(T, sys.full)
     if np.all(T == 1.0):
         return sys, Dm, Gm, eps
-    s2 = LFTData(sys.A, sys.B / T[None, :], T[:, None] * sys.C, sys.D, sys.blocks, sys.names, sys.full, sys.crep)
+    s2 = replace(sys, B=sys.B / T[None, :], C=T[:, None] * sys.C)
     D2 = Dm / (T[:, None] * T[None, :])
     G2 = Gm / (T[:, None] * T[None, :])
     return s2, D2, G2, eps / float(np.max(T) ** 2)
@@ -709,8 +710,7 @@ def _interval_once(sys0: LFTData, w0: float, beta: float, blocks: tuple[tuple[in
     # two so that S M(s) S^-1, on which every step below works, is exactly the same M
     S = _osborne(frequency_response(sys0, w0)) if balance else np.ones(sys0.q)
     S = tie_full(np.exp2(np.round(np.log2(S))), sys0.full)  # constant on a full block (commutes with Delta)
-    sys = LFTData(sys0.A, sys0.B / S[None, :], S[:, None] * sys0.C, S[:, None] * sys0.D / S[None, :],
-                  sys0.blocks, sys0.names, sys0.full, sys0.crep)
+    sys = replace(sys0, B=sys0.B / S[None, :], C=S[:, None] * sys0.C, D=S[:, None] * sys0.D / S[None, :])
     M = frequency_response(sys, w0)
     sc = dg_scaling(M, blocks, beta, balance=False, full=sys0.full, ftol=SWEEP_FTOL, crep=sys0.crep)
     if sc is None:

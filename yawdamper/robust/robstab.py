@@ -45,7 +45,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import minimize
@@ -198,7 +198,7 @@ def _scale_full(sys: LFTData, k: float) -> LFTData:
     B, D = sys.B.copy(), sys.D.copy()
     B[:, cols] *= k
     D[:, cols] *= k
-    return LFTData(sys.A, B, sys.C, D, sys.blocks, sys.names, sys.full, sys.crep)
+    return replace(sys, B=B, D=D)
 
 
 # ---------------------------------------------------------------------------------- dynamic witnesses
