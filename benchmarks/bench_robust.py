@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from yawdamper.robust import peers
+from yawdamper.robust.dgsolve import FTOL
 from yawdamper.robust.robstab import lft_data, robstab
 
 
@@ -141,14 +142,13 @@ def whole_envelope(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
             # the pencil-pair LFT off (the state matrix's enclosure and cell_lft), in this process
             envelope_module.DESCRIPTOR = label != "state-matrix LFT"
             # the sweep's minimizations to SciPy's default tolerance (the split rule keeps its own)
-            realmu_module.SWEEP_FTOL = 2.220446049250313e-09 if label == "default L-BFGS-B tolerance" else shipped_ftol
+            realmu_module.SWEEP_FTOL = FTOL if label == "default L-BFGS-B tolerance" else shipped_ftol
             t0, c0 = time.perf_counter(), time.process_time()
             pm = envelope_margin.envelope_robust_margin(plant, design, names, time_limit=120.0, low_band=low_band,
                                                     sequential=sequential, executor=executor)
             t, cpu = time.perf_counter() - t0, time.process_time() - c0
             family_module.ELEMENT_COORDINATES = True
             envelope_module.DESCRIPTOR = True
-            envelope_module.FUEL_FREQUENCY = True
             realmu_module.SWEEP_FTOL = shipped_ftol
             lows[label] = pm.lower
             for tr in pm.trials:
@@ -231,7 +231,7 @@ def declared_box_volume(plant, design) -> None:  # noqa: ANN001 (Plant, Design)
     for label in ("shipped", "state-matrix LFT", "default L-BFGS-B tolerance", "no fuel-frequency sweep"):
         envelope_module.DESCRIPTOR = label != "state-matrix LFT"
         envelope_module.FUEL_FREQUENCY = label != "no fuel-frequency sweep"
-        realmu_module.SWEEP_FTOL = 2.220446049250313e-09 if label == "default L-BFGS-B tolerance" else shipped_ftol
+        realmu_module.SWEEP_FTOL = FTOL if label == "default L-BFGS-B tolerance" else shipped_ftol
         try:
             t0 = time.perf_counter()
             pr = envelope_module.prove_envelope(fam, box, time_limit=120.0)
